@@ -1,0 +1,124 @@
+//! Grounding: from a checked domain and problem to a [`Task`](crate::task::Task).
+//!
+//! Lowering ([`lifted`]) numbers objects, types and variables and puts conditions in negation
+//! normal form; relaxed reachability ([`reach`]) finds the action instances and atoms that
+//! can occur at all; instantiation ([`instantiate`]) builds operators from them, evaluating
+//! static atoms and expanding quantifiers.
+
+mod instantiate;
+mod lifted;
+mod reach;
+mod relevance;
+
+use pddl::diagnostic::{Diagnostic, DiagnosticKind, FileRole, Location};
+use pddl::span::LineIndex;
+use pddl::{Domain, Problem, Span};
+
+use crate::task::Task;
+
+/// Why a task could not be grounded.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum GroundError {
+    /// The input uses a feature the planner does not support.
+    Unsupported {
+        /// The feature, in words.
+        feature: String,
+        /// Which file.
+        file: FileRole,
+        /// Where.
+        span: Span,
+    },
+    /// An action cost that is not a non-negative whole number, or has no value.
+    InvalidCost {
+        /// What is wrong.
+        message: String,
+        /// The cost expression in the domain.
+        span: Span,
+    },
+    /// Grounding would be too large.
+    TooLarge {
+        /// What blew up.
+        what: String,
+    },
+    /// A name that does not resolve (the input was not checked first).
+    Unresolved {
+        /// What.
+        what: String,
+        /// Which file.
+        file: FileRole,
+        /// Where.
+        span: Span,
+    },
+}
+
+impl std::fmt::Display for GroundError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GroundError::Unsupported { feature, .. } => {
+                write!(f, "the planner does not support {feature}")
+            }
+            GroundError::InvalidCost { message, .. } => write!(f, "invalid action cost: {message}"),
+            GroundError::TooLarge { what } => write!(f, "the task is too large to ground: {what}"),
+            GroundError::Unresolved { what, .. } => {
+                write!(f, "{what} cannot be resolved (check the input first)")
+            }
+        }
+    }
+}
+
+impl std::error::Error for GroundError {}
+
+impl GroundError {
+    /// The error as a diagnostic, located in `text` (the file it points into) if it has a
+    /// place.
+    pub fn to_diagnostic(&self, domain_text: &str, problem_text: &str) -> Diagnostic {
+        let (file, span) = match self {
+            GroundError::Unsupported { file, span, .. }
+            | GroundError::Unresolved { file, span, .. } => (*file, *span),
+            _ => (FileRole::Problem, Span::at(0)),
+        };
+        let text = if file == FileRole::Domain { domain_text } else { problem_text };
+        let loc = Location::new(file, &LineIndex::new(text), span);
+        Diagnostic::error(DiagnosticKind::UnsupportedConstruct, loc, self.to_string())
+    }
+}
+
+/// Grounds a task. The domain and problem should have been checked without errors.
+pub fn ground(domain: &Domain, problem: &Problem) -> Result<Task, GroundError> {
+    let lifted = lifted::lower(domain, problem)?;
+    let reach = reach::reachable(&lifted)?;
+    let mut task = instantiate::instantiate(&lifted, &reach)?;
+    relevance::prune_irrelevant(&mut task);
+    sort_operators(&mut task);
+    Ok(task)
+}
+
+/// Orders operators by name, as Fast Downward's translator outputs them (a canonical order
+/// that does not depend on how grounding discovered them).
+fn sort_operators(task: &mut Task) {
+    let mut keyed: Vec<(String, crate::task::Operator)> = task
+        .ops
+        .drain(..)
+        .enumerate()
+        .map(|(i, op)| (task_op_key(&task.actions, &task.objects, &op, i), op))
+        .collect();
+    keyed.sort_by(|a, b| a.0.cmp(&b.0));
+    task.ops = keyed.into_iter().map(|(_, op)| op).collect();
+}
+
+fn task_op_key(
+    actions: &[String],
+    objects: &[String],
+    op: &crate::task::Operator,
+    i: usize,
+) -> String {
+    if op.artificial {
+        return format!("~{i:08}");
+    }
+    let mut s = actions[op.action as usize].clone();
+    for &a in &op.args {
+        s.push(' ');
+        s.push_str(&objects[a as usize]);
+    }
+    s
+}

@@ -1,0 +1,13 @@
+//! The pddl-art planner: grounding, search, heuristics and plan validation.
+//!
+//! **API boundary.** Values in, values out: no I/O, clock or threads. Time limits and
+//! cancellation come from the caller through [`search::Control`].
+
+pub mod ground;
+pub mod task;
+
+pub use ground::{GroundError, ground};
+pub use task::Task;
+pub mod heuristics;
+pub mod search;
+pub mod validate;

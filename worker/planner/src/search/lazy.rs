@@ -1,0 +1,187 @@
+//! Lazy best-first search with FF and preferred operators, as Fast Downward's `lazy_greedy`
+//! and `lazy_wastar` with `preferred=[ff], boost=1000`: successors enter the open lists with
+//! their parent's estimate and are evaluated only when taken out; a regular and a
+//! preferred-only list alternate, and the preferred list gets 1000 extra turns whenever the
+//! best estimate improves. Greedy (key h) or weighted A* (key g + w·h, reopening states
+//! reached more cheaply), with an optional cost bound.
+
+use super::open_list::Alternation;
+use super::state::{StateRegistry, apply, initial_state, is_goal, words_for};
+use super::successors::SuccessorGenerator;
+use super::{
+    Budget, CHECK_EVERY, Control, LimitKind, Outcome, SearchResult, SearchStats, Unsolvable,
+    extract_plan,
+};
+use crate::heuristics::Heuristic;
+use crate::heuristics::ff::FfHeuristic;
+use crate::heuristics::relaxed::CostModel;
+use crate::task::{OpId, Task};
+
+const BOOST: i64 = 1000;
+const REGULAR: usize = 0;
+const PREFERRED: usize = 1;
+
+/// How a lazy search orders and bounds its open list.
+#[derive(Clone, Copy, Debug)]
+pub struct LazyConfig {
+    /// `None`: greedy (key h); `Some(w)`: weighted A* (key g + w·h) with reopening.
+    pub weight: Option<u64>,
+    /// Only paths cheaper than this are followed.
+    pub bound: Option<u64>,
+    /// The most heuristic evaluations (a deterministic effort limit).
+    pub max_evaluations: Option<u64>,
+}
+
+/// Lazy greedy best-first search with FF (unit costs, as lama-first) on `task`.
+pub fn lazy_greedy(task: &Task, budget: Budget, control: &mut dyn Control) -> SearchResult {
+    let mut ff = FfHeuristic::new(task, CostModel::Unit);
+    let config = LazyConfig { weight: None, bound: None, max_evaluations: None };
+    lazy_search(task, &mut ff, config, budget, control)
+}
+
+/// Runs a lazy best-first search.
+pub fn lazy_search(
+    task: &Task,
+    h: &mut dyn Heuristic,
+    config: LazyConfig,
+    budget: Budget,
+    control: &mut dyn Control,
+) -> SearchResult {
+    let mut stats = SearchStats::default();
+    let succ_gen = SuccessorGenerator::new(task);
+    let mut registry = StateRegistry::new(words_for(task.n_facts()));
+    let mut parents: Vec<(u32, OpId)> = Vec::new();
+    let mut g: Vec<u64> = Vec::new();
+    let mut hval: Vec<u64> = Vec::new();
+    let init = initial_state(task);
+    let (init_id, _) = registry.insert(&init);
+    parents.push((u32::MAX, 0));
+    g.push(0);
+    stats.evaluated += 1;
+    let Some(h0) = h.evaluate(&init) else {
+        return SearchResult { outcome: Outcome::Unsolvable(unreachable_goal(task)), stats };
+    };
+    hval.push(h0);
+    stats.initial_h = Some(h0);
+    let bound = config.bound.unwrap_or(u64::MAX);
+    let mut best_h = h0;
+    let mut open: Alternation<(u32, OpId)> = Alternation::new(2);
+    let mut applicable: Vec<OpId> = Vec::new();
+    let mut next = Vec::new();
+    let mut state = init.clone();
+    let mut preferred: Vec<OpId> = h.preferred().to_vec();
+    let mut expand_id = init_id;
+    loop {
+        // Expand `expand_id` (in `state`, with estimate hval and preferred operators).
+        stats.expanded += 1;
+        succ_gen.applicable(task, &state, &mut applicable);
+        let gs = g[expand_id as usize];
+        let hs = hval[expand_id as usize];
+        for &op in applicable.iter() {
+            let cost = u64::from(task.ops[op as usize].cost);
+            if gs + cost >= bound {
+                continue;
+            }
+            stats.generated += 1;
+            let key = match config.weight {
+                None => hs,
+                Some(w) => gs + cost + w.saturating_mul(hs),
+            };
+            let key = usize::try_from(key).unwrap_or(usize::MAX / 2);
+            open.push(REGULAR, key, (expand_id, op));
+            if preferred.binary_search(&op).is_ok() {
+                open.push(PREFERRED, key, (expand_id, op));
+            }
+        }
+        // Take the next successor that is new (or reached more cheaply, for weighted A*).
+        loop {
+            if stats.expanded % CHECK_EVERY == 0 || stats.evaluated % CHECK_EVERY == 0 {
+                let over = config.max_evaluations.is_some_and(|m| stats.evaluated >= m);
+                let limit = if over {
+                    Some(LimitKind::Nodes)
+                } else {
+                    check_limits(&budget, control, &stats, &registry, &open)
+                };
+                if let Some(limit) = limit {
+                    stats.registered = registry.len() as u64;
+                    return SearchResult { outcome: Outcome::Limit(limit), stats };
+                }
+            }
+            let Some((_, (parent, op))) = open.pop() else {
+                stats.registered = registry.len() as u64;
+                return SearchResult { outcome: Outcome::Unsolvable(Unsolvable::Exhausted), stats };
+            };
+            let new_g = g[parent as usize] + u64::from(task.ops[op as usize].cost);
+            apply(&task.ops[op as usize], registry.get(parent), &mut next);
+            let (id, new) = registry.insert(&next);
+            if !new {
+                let reopen = config.weight.is_some()
+                    && new_g < g[id as usize]
+                    && hval[id as usize] != u64::MAX;
+                if !reopen {
+                    continue;
+                }
+                stats.reopened += 1;
+                g[id as usize] = new_g;
+                parents[id as usize] = (parent, op);
+                stats.evaluated += 1;
+                h.evaluate(&next);
+                preferred.clear();
+                preferred.extend_from_slice(h.preferred());
+                std::mem::swap(&mut state, &mut next);
+                expand_id = id;
+                break;
+            }
+            parents.push((parent, op));
+            g.push(new_g);
+            if is_goal(task, &next) {
+                hval.push(0);
+                stats.registered = registry.len() as u64;
+                let ops = extract_plan(&parents, id);
+                return SearchResult { outcome: Outcome::Plan { ops, cost: new_g }, stats };
+            }
+            stats.evaluated += 1;
+            let Some(hv) = h.evaluate(&next) else {
+                hval.push(u64::MAX);
+                stats.dead_ends += 1;
+                continue;
+            };
+            hval.push(hv);
+            if hv < best_h {
+                best_h = hv;
+                open.boost(PREFERRED, BOOST);
+            }
+            preferred.clear();
+            preferred.extend_from_slice(h.preferred());
+            std::mem::swap(&mut state, &mut next);
+            expand_id = id;
+            break;
+        }
+    }
+}
+
+pub(crate) fn check_limits<T>(
+    budget: &Budget,
+    control: &mut dyn Control,
+    stats: &SearchStats,
+    registry: &StateRegistry,
+    open: &Alternation<T>,
+) -> Option<LimitKind> {
+    if let Some(limit) = control.check() {
+        return Some(limit);
+    }
+    if budget.max_expansions.is_some_and(|m| stats.expanded >= m) {
+        return Some(LimitKind::Nodes);
+    }
+    let bytes = registry.bytes() as u64 + registry.len() as u64 * 24 + open.len() as u64 * 8;
+    if budget.max_memory_bytes.is_some_and(|m| bytes >= m) {
+        return Some(LimitKind::Memory);
+    }
+    None
+}
+
+/// The goal facts that are relaxed-unreachable from the initial state.
+pub(crate) fn unreachable_goal(task: &Task) -> Unsolvable {
+    let facts = crate::heuristics::relaxed::unreachable_goal_facts(task);
+    Unsolvable::RelaxedUnreachable { facts }
+}

@@ -1,0 +1,188 @@
+//! Search: lazy greedy best-first search with FF and preferred operators (satisficing, as
+//! Fast Downward's lama-first) and A* with LM-cut (optimal). Results are values.
+
+pub mod astar;
+pub mod improve;
+pub mod lazy;
+pub mod open_list;
+pub mod state;
+pub mod successors;
+
+use serde::Serialize;
+
+use crate::task::{OpId, Task};
+
+/// Why a search stopped before an answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitKind {
+    /// The caller's time limit.
+    Time,
+    /// The memory budget.
+    Memory,
+    /// The expansion budget.
+    Nodes,
+    /// The caller cancelled.
+    Cancelled,
+}
+
+/// Lets the caller stop a search: asked every few hundred expansions.
+pub trait Control {
+    /// `Some(kind)` to stop now.
+    fn check(&mut self) -> Option<LimitKind>;
+}
+
+impl<F: FnMut() -> Option<LimitKind>> Control for F {
+    fn check(&mut self) -> Option<LimitKind> {
+        self()
+    }
+}
+
+/// A control that never stops the search.
+pub struct Unlimited;
+
+impl Control for Unlimited {
+    fn check(&mut self) -> Option<LimitKind> {
+        None
+    }
+}
+
+/// Budgets that the engine enforces itself (deterministically).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// The most states expanded.
+    pub max_expansions: Option<u64>,
+    /// The most bytes of search memory (states, nodes and open lists, estimated).
+    pub max_memory_bytes: Option<u64>,
+}
+
+impl Default for Budget {
+    fn default() -> Budget {
+        Budget { max_expansions: None, max_memory_bytes: Some(4 << 30) }
+    }
+}
+
+/// Why there is no plan.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum Unsolvable {
+    /// The goal cannot be reached even ignoring delete effects.
+    RelaxedUnreachable {
+        /// Goal facts that no operator sequence can make true, as `(p a b)`.
+        facts: Vec<String>,
+    },
+    /// Every reachable state was explored.
+    Exhausted,
+}
+
+/// Search counters.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct SearchStats {
+    /// States expanded.
+    pub expanded: u64,
+    /// States generated (successors, including duplicates).
+    pub generated: u64,
+    /// Heuristic evaluations.
+    pub evaluated: u64,
+    /// States recognised as dead ends.
+    pub dead_ends: u64,
+    /// States reopened with a cheaper path (A*).
+    pub reopened: u64,
+    /// Distinct states registered.
+    pub registered: u64,
+    /// The heuristic value of the initial state.
+    pub initial_h: Option<u64>,
+}
+
+/// What a search found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// A plan: operator indices and its cost.
+    Plan {
+        /// The operators, in order (artificial goal operators removed).
+        ops: Vec<OpId>,
+        /// The plan's cost.
+        cost: u64,
+    },
+    /// The goal holds initially: the empty plan.
+    Trivial,
+    /// There is no plan.
+    Unsolvable(Unsolvable),
+    /// The search stopped before an answer.
+    Limit(LimitKind),
+}
+
+/// A search's outcome and counters.
+#[derive(Clone, Debug)]
+pub struct SearchResult {
+    /// What was found.
+    pub outcome: Outcome,
+    /// Counters.
+    pub stats: SearchStats,
+}
+
+/// Which search to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Find a plan fast (lazy greedy best-first search, FF, preferred operators), then
+    /// spend a bounded effort making it shorter (see [`improve`]).
+    Satisficing,
+    /// Return the first plan the greedy search finds.
+    SatisficingFirst,
+    /// Find a cheapest plan (A* with LM-cut).
+    Optimal,
+}
+
+/// Runs a search on a ground task.
+pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control) -> SearchResult {
+    if task.goal_false {
+        return SearchResult {
+            outcome: Outcome::Unsolvable(Unsolvable::RelaxedUnreachable {
+                facts: task.unreachable_goal.clone(),
+            }),
+            stats: SearchStats::default(),
+        };
+    }
+    let init = state::initial_state(task);
+    if state::is_goal(task, &init) {
+        return SearchResult { outcome: Outcome::Trivial, stats: SearchStats::default() };
+    }
+    let mut result = match mode {
+        Mode::Satisficing | Mode::SatisficingFirst => lazy::lazy_greedy(task, budget, control),
+        Mode::Optimal => astar::astar(task, budget, control),
+    };
+    if mode == Mode::Satisficing
+        && let Outcome::Plan { ops, .. } = &mut result.outcome
+    {
+        let first = std::mem::take(ops);
+        // Effort in proportion to what the first plan took, within fixed bounds.
+        let per_phase =
+            (result.stats.evaluated * 8).clamp(IMPROVE_MIN_EVALUATIONS, IMPROVE_MAX_EVALUATIONS);
+        *ops = improve::improve(task, first, per_phase, budget, control);
+    }
+    if let Outcome::Plan { ops, cost } = &mut result.outcome {
+        ops.retain(|&o| !task.ops[o as usize].artificial);
+        *cost = ops.iter().map(|&o| u64::from(task.ops[o as usize].cost)).sum::<u64>();
+    }
+    result
+}
+
+/// Heuristic evaluations per plan-improvement phase: at least, at most.
+const IMPROVE_MIN_EVALUATIONS: u64 = 500;
+const IMPROVE_MAX_EVALUATIONS: u64 = 2_000;
+
+/// How often (in expansions) the control and the memory budget are consulted.
+pub(crate) const CHECK_EVERY: u64 = 256;
+
+/// Follows parent pointers from `goal` back to the initial state.
+pub(crate) fn extract_plan(parents: &[(u32, OpId)], goal: state::StateId) -> Vec<OpId> {
+    let mut ops = Vec::new();
+    let mut s = goal;
+    while parents[s as usize].0 != u32::MAX {
+        let (p, op) = parents[s as usize];
+        ops.push(op);
+        s = p;
+    }
+    ops.reverse();
+    ops
+}

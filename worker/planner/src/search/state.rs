@@ -1,0 +1,214 @@
+//! States as packed bit sets, stored once each in a registry that hands out dense ids.
+
+use crate::task::{FactId, Operator, Task};
+
+/// A registered state's index.
+pub type StateId = u32;
+
+/// Whether `fact` is true in `state`.
+#[inline]
+pub fn holds(state: &[u64], fact: FactId) -> bool {
+    state[(fact >> 6) as usize] >> (fact & 63) & 1 == 1
+}
+
+#[inline]
+fn set(state: &mut [u64], fact: FactId) {
+    state[(fact >> 6) as usize] |= 1 << (fact & 63);
+}
+
+#[inline]
+fn clear(state: &mut [u64], fact: FactId) {
+    state[(fact >> 6) as usize] &= !(1 << (fact & 63));
+}
+
+/// Number of 64-bit words for a state of `n_facts` facts.
+pub fn words_for(n_facts: usize) -> usize {
+    n_facts.div_ceil(64).max(1)
+}
+
+/// The packed initial state of a task.
+pub fn initial_state(task: &Task) -> Vec<u64> {
+    let mut s = vec![0u64; words_for(task.n_facts())];
+    for &f in &task.init {
+        set(&mut s, f);
+    }
+    s
+}
+
+/// Whether an operator's precondition holds in `state`.
+#[inline]
+pub fn applicable(op: &Operator, state: &[u64]) -> bool {
+    op.pre_pos.iter().all(|&f| holds(state, f)) && op.pre_neg.iter().all(|&f| !holds(state, f))
+}
+
+/// Whether the goal holds in `state`.
+pub fn is_goal(task: &Task, state: &[u64]) -> bool {
+    !task.goal_false
+        && task.goal_pos.iter().all(|&f| holds(state, f))
+        && task.goal_neg.iter().all(|&f| !holds(state, f))
+}
+
+/// Writes into `out` the state that applying `op` in `state` leads to: conditional effects
+/// are evaluated in `state`, then all deletes, then all adds.
+pub fn apply(op: &Operator, state: &[u64], out: &mut Vec<u64>) {
+    out.clear();
+    out.extend_from_slice(state);
+    if op.cond.is_empty() {
+        for &f in &op.del {
+            clear(out, f);
+        }
+        for &f in &op.add {
+            set(out, f);
+        }
+        return;
+    }
+    let fired: Vec<bool> = op
+        .cond
+        .iter()
+        .map(|c| {
+            c.cond_pos.iter().all(|&f| holds(state, f))
+                && c.cond_neg.iter().all(|&f| !holds(state, f))
+        })
+        .collect();
+    for &f in &op.del {
+        clear(out, f);
+    }
+    for (c, &on) in op.cond.iter().zip(&fired) {
+        if on {
+            for &f in &c.del {
+                clear(out, f);
+            }
+        }
+    }
+    for &f in &op.add {
+        set(out, f);
+    }
+    for (c, &on) in op.cond.iter().zip(&fired) {
+        if on {
+            for &f in &c.add {
+                set(out, f);
+            }
+        }
+    }
+}
+
+/// Every state seen, stored once, with dense ids in order of registration.
+pub struct StateRegistry {
+    words: usize,
+    data: Vec<u64>,
+    /// Open-addressing table of `id + 1` (0 is empty).
+    table: Vec<u32>,
+    len: usize,
+}
+
+impl StateRegistry {
+    /// A registry for states of `words` words.
+    pub fn new(words: usize) -> StateRegistry {
+        StateRegistry { words, data: Vec::new(), table: vec![0; 1024], len: 0 }
+    }
+
+    /// Number of registered states.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether no state is registered.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Bytes used (for memory limits).
+    pub fn bytes(&self) -> usize {
+        self.data.capacity() * 8 + self.table.capacity() * 4
+    }
+
+    /// The state with id `id`.
+    #[inline]
+    pub fn get(&self, id: StateId) -> &[u64] {
+        let start = id as usize * self.words;
+        &self.data[start..start + self.words]
+    }
+
+    fn hash(state: &[u64]) -> u64 {
+        let mut h: u64 = 0x9e37_79b9_7f4a_7c15;
+        for &w in state {
+            h = (h ^ w).wrapping_mul(0xff51_afd7_ed55_8ccd);
+            h ^= h >> 32;
+        }
+        h
+    }
+
+    /// Registers `state` if it is new. Returns its id and whether it was new.
+    pub fn insert(&mut self, state: &[u64]) -> (StateId, bool) {
+        if (self.len + 1) * 4 > self.table.len() * 3 {
+            self.grow();
+        }
+        let mask = self.table.len() - 1;
+        let mut slot = Self::hash(state) as usize & mask;
+        loop {
+            let entry = self.table[slot];
+            if entry == 0 {
+                let id = self.len as StateId;
+                self.data.extend_from_slice(state);
+                self.table[slot] = id + 1;
+                self.len += 1;
+                return (id, true);
+            }
+            if self.get(entry - 1) == state {
+                return (entry - 1, false);
+            }
+            slot = (slot + 1) & mask;
+        }
+    }
+
+    /// The id of `state`, if registered.
+    pub fn find(&self, state: &[u64]) -> Option<StateId> {
+        let mask = self.table.len() - 1;
+        let mut slot = Self::hash(state) as usize & mask;
+        loop {
+            let entry = self.table[slot];
+            if entry == 0 {
+                return None;
+            }
+            if self.get(entry - 1) == state {
+                return Some(entry - 1);
+            }
+            slot = (slot + 1) & mask;
+        }
+    }
+
+    fn grow(&mut self) {
+        let new_len = self.table.len() * 2;
+        let mut table = vec![0u32; new_len];
+        let mask = new_len - 1;
+        for id in 0..self.len {
+            let mut slot = Self::hash(self.get(id as StateId)) as usize & mask;
+            while table[slot] != 0 {
+                slot = (slot + 1) & mask;
+            }
+            table[slot] = id as u32 + 1;
+        }
+        self.table = table;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn registry_dedupes_and_grows() {
+        let mut r = StateRegistry::new(2);
+        for i in 0..5000u64 {
+            let (id, new) = r.insert(&[i, i * 7]);
+            assert!(new);
+            assert_eq!(id as u64, i);
+        }
+        for i in 0..5000u64 {
+            assert_eq!(r.insert(&[i, i * 7]), (i as u32, false));
+            assert_eq!(r.find(&[i, i * 7]), Some(i as u32));
+        }
+        assert_eq!(r.find(&[1, 1]), None);
+        assert_eq!(r.len(), 5000);
+    }
+}
