@@ -1,0 +1,70 @@
+//! `pddl-art check DOMAIN [PROBLEM] [--json]`.
+
+use std::path::Path;
+
+use pddl::{Input, SourceFile, Sources};
+
+use crate::exit;
+use crate::files::{InputFile, read};
+
+pub fn run(domain: &Path, problem: Option<&Path>, json: bool) -> u8 {
+    let d = match read(domain) {
+        Ok(f) => f,
+        Err(e) => return io_error(&e),
+    };
+    let p = match problem.map(read).transpose() {
+        Ok(f) => f,
+        Err(e) => return io_error(&e),
+    };
+    let analysis = pddl::analyze(Input {
+        domain: &d.text,
+        problem: p.as_ref().map(|f| f.text.as_str()),
+        plan: None,
+    });
+    let n_errors = analysis.diagnostics.iter().filter(|x| x.is_error()).count();
+    let n_warnings = analysis.diagnostics.len() - n_errors;
+    if json {
+        let out = serde_json::json!({
+            "ok": n_errors == 0,
+            "errors": n_errors,
+            "warnings": n_warnings,
+            "files": files_json(&d, p.as_ref()),
+            "diagnostics": analysis.diagnostics,
+        });
+        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+    } else {
+        let sources = sources(&d, p.as_ref(), None);
+        for diag in &analysis.diagnostics {
+            println!("{}", pddl::render(diag, &sources));
+        }
+        let what = if analysis.problem.is_some() { "domain and problem" } else { "domain" };
+        println!("{what}: {}, {}", plural(n_errors, "error"), plural(n_warnings, "warning"));
+    }
+    if n_errors > 0 { exit::INPUT_ERRORS } else { exit::OK }
+}
+
+pub fn plural(n: usize, what: &str) -> String {
+    if n == 1 { format!("1 {what}") } else { format!("{n} {what}s") }
+}
+
+pub fn io_error(e: &crate::files::ReadError) -> u8 {
+    eprintln!("error: {e}");
+    exit::INPUT_IO
+}
+
+pub fn files_json(d: &InputFile, p: Option<&InputFile>) -> serde_json::Value {
+    serde_json::json!({ "domain": d.name, "problem": p.map(|f| f.name.as_str()) })
+}
+
+/// The sources for rendering; a problem read from the domain file points there.
+pub fn sources<'a>(
+    d: &'a InputFile,
+    p: Option<&'a InputFile>,
+    plan: Option<&'a InputFile>,
+) -> Sources<'a> {
+    Sources {
+        domain: Some(SourceFile { name: &d.name, text: &d.text }),
+        problem: p.map(|f| SourceFile { name: &f.name, text: &f.text }),
+        plan: plan.map(|f| SourceFile { name: &f.name, text: &f.text }),
+    }
+}

@@ -1,0 +1,132 @@
+//! `pddl-art`: the native worker. Checks PDDL, plans, validates plans, and benchmarks the
+//! planner; all file reading and printing happens here, the engine crates take values.
+
+// The command line's job is printing.
+#![allow(clippy::print_stdout, clippy::print_stderr)]
+
+mod bench;
+mod check;
+mod exit;
+mod files;
+mod plan;
+mod validate;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+const ABOUT: &str = "Check PDDL with precise diagnostics, find plans, validate plans.";
+
+const LONG_ABOUT: &str = "\
+pddl-art checks PDDL domains and problems (every error with its line, column, a caret and a \
+hint), finds plans with its own planner (greedy best-first search with FF, or A* with LM-cut \
+for optimal plans), and validates plans step by step.
+
+Examples:
+  pddl-art check domain.pddl problem.pddl
+  pddl-art plan domain.pddl problem.pddl --out plan.txt
+  pddl-art plan domain.pddl problem.pddl --optimal --time-limit 60 --json
+  pddl-art validate domain.pddl problem.pddl plan.txt";
+
+#[derive(Parser)]
+#[command(name = "pddl-art", version, about = ABOUT, long_about = LONG_ABOUT, after_help = exit::TABLE)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check a domain, and a problem against it, and print every diagnostic.
+    #[command(after_help = exit::TABLE)]
+    Check {
+        /// The domain file (it may also hold the problem).
+        domain: PathBuf,
+        /// The problem file.
+        problem: Option<PathBuf>,
+        /// Print the diagnostics as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Find a plan and print it in Fast Downward's format.
+    #[command(after_help = exit::TABLE)]
+    Plan {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// Find a cheapest plan (A* with LM-cut) instead of any plan, fast.
+        #[arg(long)]
+        optimal: bool,
+        /// Stop after this many seconds (exit code 30).
+        #[arg(long, value_name = "S")]
+        time_limit: Option<f64>,
+        /// Stop after this many expansions (exit code 32).
+        #[arg(long, value_name = "N")]
+        max_expansions: Option<u64>,
+        /// Search memory budget in MiB (exit code 31).
+        #[arg(long, value_name = "MIB", default_value_t = 4096)]
+        memory_limit: u64,
+        /// Also write the plan to this file.
+        #[arg(long, value_name = "PLAN")]
+        out: Option<PathBuf>,
+        /// Print a JSON object (status, plan, length, cost, statistics) instead.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Validate a plan: simulate it and report the first failing step or unmet goal.
+    #[command(after_help = exit::TABLE)]
+    Validate {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// The plan, in Fast Downward's format.
+        plan: PathBuf,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run the planner on a benchmark set and compare with Fast Downward.
+    #[command(after_help = bench::AFTER_HELP)]
+    Bench(bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { exit::USAGE } else { exit::OK };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let code = match cli.command {
+        Command::Check { domain, problem, json } => check::run(&domain, problem.as_deref(), json),
+        Command::Plan {
+            domain,
+            problem,
+            optimal,
+            time_limit,
+            max_expansions,
+            memory_limit,
+            out,
+            json,
+        } => plan::run(plan::PlanArgs {
+            domain,
+            problem,
+            optimal,
+            time_limit,
+            max_expansions,
+            memory_limit_mib: memory_limit,
+            out,
+            json,
+        }),
+        Command::Validate { domain, problem, plan, json } => {
+            validate::run(&domain, &problem, &plan, json)
+        }
+        Command::Bench(args) => bench::run(args),
+    };
+    ExitCode::from(code)
+}
