@@ -1,10 +1,486 @@
-//! `pddl-art bench`.
+//! `pddl-art bench`: the planner on a benchmark set, side by side with Fast Downward when it
+//! is installed, and the parser's throughput.
+//!
+//! Each instance runs as its own `pddl-art plan` process, so wall times include process
+//! start-up as Fast Downward's do; with `--fd` both planners run in the same invocation,
+//! interleaved, and the ratios compare like with like.
 
-pub const AFTER_HELP: &str = "";
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use pddl::Input;
+
+use crate::exit;
+use crate::output::{errln, outln};
+
+pub const AFTER_HELP: &str = "\
+Examples:
+  pddl-art bench ../shared/benchmarks/instances.tsv
+  pddl-art bench ../shared/benchmarks/instances.tsv --optimal --time-limit 60
+  pddl-art bench ../shared/benchmarks/instances.tsv \\
+      --fd venv/lib/python3.11/site-packages/up_fast_downward/downward/fast-downward.py \\
+      --fd-python venv/bin/python --runs 3
+  pddl-art bench --parse ../shared/benchmarks
+
+INSTANCES is a TSV file of `domain<TAB>domain-file<TAB>problem-file` lines (paths relative to
+the file; `#` lines are comments), as ../shared/benchmarks/instances.tsv.";
 
 #[derive(clap::Args)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    /// The instance list (TSV: domain, domain file, problem file).
+    #[arg(required_unless_present = "parse")]
+    instances: Option<PathBuf>,
+    /// Optimal planning (A* with LM-cut; Fast Downward: astar(lmcut())).
+    #[arg(long)]
+    optimal: bool,
+    /// Per-run time limit in seconds.
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    time_limit: f64,
+    /// Fast Downward's `fast-downward.py`, to run it on every instance too.
+    #[arg(long, value_name = "PATH")]
+    fd: Option<PathBuf>,
+    /// The Python that runs Fast Downward.
+    #[arg(long, value_name = "PYTHON", default_value = "python3")]
+    fd_python: PathBuf,
+    /// VAL's `Validate`, to check every plan with VAL as well.
+    #[arg(long, value_name = "PATH")]
+    val: Option<PathBuf>,
+    /// Runs per instance and planner; medians are reported.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    runs: usize,
+    /// Also write the table as CSV here.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Measure parser throughput on every `.pddl` file under this folder instead.
+    #[arg(long, value_name = "FOLDER", conflicts_with = "instances")]
+    parse: Option<PathBuf>,
+}
 
-pub fn run(_args: BenchArgs) -> u8 {
-    crate::exit::INTERNAL
+pub fn run(args: BenchArgs) -> u8 {
+    if let Some(folder) = &args.parse {
+        return bench_parse(folder);
+    }
+    let Some(list) = &args.instances else { return exit::USAGE };
+    let text = match std::fs::read_to_string(list) {
+        Ok(t) => t,
+        Err(e) => {
+            errln!("error: cannot read `{}`: {e}", list.display());
+            return exit::INPUT_IO;
+        }
+    };
+    let base = list.parent().unwrap_or(Path::new("."));
+    let instances: Vec<(String, PathBuf, PathBuf)> = text
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .filter_map(|l| {
+            let cols: Vec<&str> = l.split('\t').collect();
+            (cols.len() >= 3).then(|| (cols[0].to_string(), base.join(cols[1]), base.join(cols[2])))
+        })
+        .collect();
+    if instances.is_empty() {
+        errln!("error: `{}` lists no instances", list.display());
+        return exit::INPUT_ERRORS;
+    }
+    let me = match std::env::current_exe() {
+        Ok(p) => p,
+        Err(e) => {
+            errln!("error: cannot find the pddl-art executable: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    let tmp = std::env::temp_dir().join(format!("pddl-art-bench-{}", std::process::id()));
+    if let Err(e) = std::fs::create_dir_all(&tmp) {
+        errln!("error: cannot create `{}`: {e}", tmp.display());
+        return exit::INPUT_IO;
+    }
+    let mode = if args.optimal { "optimal: A* with LM-cut" } else { "satisficing" };
+    let fd_config = if args.optimal { "astar(lmcut())" } else { "lama-first" };
+    outln!(
+        "# pddl-art bench: {} instances, {mode}, {} run(s) each, {} s limit",
+        instances.len(),
+        args.runs,
+        args.time_limit
+    );
+    if args.fd.is_some() {
+        outln!("# Fast Downward: {fd_config}, same machine, interleaved with pddl-art");
+    }
+    outln!();
+    outln!(
+        "| instance | solved | length | wall s | search s | valid | FD solved | FD length | FD wall s | FD search s | wall ratio |"
+    );
+    outln!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut rows = Vec::new();
+    for (i, (_, domain, problem)) in instances.iter().enumerate() {
+        let name = problem.strip_prefix(base).unwrap_or(problem).display().to_string();
+        let mut ours = Vec::new();
+        let mut fd = Vec::new();
+        for _ in 0..args.runs {
+            ours.push(run_ours(&me, domain, problem, &args));
+            if let Some(fd_path) = &args.fd {
+                fd.push(run_fd(
+                    &args.fd_python,
+                    fd_path,
+                    domain,
+                    problem,
+                    &args,
+                    &tmp.join(format!("fd{i}")),
+                ));
+            }
+        }
+        let o = median_run(ours);
+        let f = (!fd.is_empty()).then(|| median_run(fd));
+        let valid = match &o.plan {
+            Some(plan) => Some(check_plan(domain, problem, plan, args.val.as_deref(), &tmp)),
+            None => None,
+        };
+        let row = Row { name, ours: o, fd: f, valid };
+        outln!("{}", row.markdown());
+        rows.push(row);
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    summary(&rows, args.optimal);
+    if let Some(path) = &args.csv {
+        let mut csv = String::from(
+            "instance,solved,length,wall_s,search_s,valid,fd_solved,fd_length,fd_wall_s,fd_search_s\n",
+        );
+        for r in &rows {
+            csv.push_str(&r.csv());
+        }
+        if let Err(e) = std::fs::write(path, csv) {
+            errln!("error: cannot write `{}`: {e}", path.display());
+            return exit::INPUT_IO;
+        }
+    }
+    exit::OK
+}
+
+/// One planner run.
+#[derive(Clone, Debug, Default)]
+struct RunResult {
+    solved: bool,
+    length: Option<usize>,
+    wall_s: f64,
+    search_s: Option<f64>,
+    plan: Option<String>,
+}
+
+struct Row {
+    name: String,
+    ours: RunResult,
+    fd: Option<RunResult>,
+    /// (our validator, VAL if used)
+    valid: Option<(bool, Option<bool>)>,
+}
+
+fn fmt_opt<T: std::fmt::Display>(x: Option<T>) -> String {
+    x.map_or_else(|| "-".to_string(), |v| v.to_string())
+}
+
+impl Row {
+    fn markdown(&self) -> String {
+        let o = &self.ours;
+        let valid = match self.valid {
+            None => "-".to_string(),
+            Some((ours, None)) => if ours { "yes" } else { "NO" }.to_string(),
+            Some((ours, Some(val))) => format!(
+                "{} / VAL {}",
+                if ours { "yes" } else { "NO" },
+                if val { "yes" } else { "NO" }
+            ),
+        };
+        let (fs, fl, fw, fss, ratio) = match &self.fd {
+            None => ("-".into(), "-".into(), "-".into(), "-".into(), "-".into()),
+            Some(f) => (
+                yes_no(f.solved),
+                fmt_opt(f.length),
+                format!("{:.3}", f.wall_s),
+                f.search_s.map_or("-".into(), |s| format!("{s:.4}")),
+                format!("{:.3}", o.wall_s / f.wall_s.max(1e-9)),
+            ),
+        };
+        format!(
+            "| {} | {} | {} | {:.3} | {} | {valid} | {fs} | {fl} | {fw} | {fss} | {ratio} |",
+            self.name,
+            yes_no(o.solved),
+            fmt_opt(o.length),
+            o.wall_s,
+            o.search_s.map_or("-".into(), |s| format!("{s:.4}")),
+        )
+    }
+
+    fn csv(&self) -> String {
+        let o = &self.ours;
+        let f = self.fd.clone().unwrap_or_default();
+        format!(
+            "{},{},{},{:.4},{},{},{},{},{:.4},{}\n",
+            self.name,
+            u8::from(o.solved),
+            fmt_opt(o.length),
+            o.wall_s,
+            fmt_opt(o.search_s),
+            self.valid.map_or("-".into(), |(v, _)| u8::from(v).to_string()),
+            if self.fd.is_some() { u8::from(f.solved).to_string() } else { "-".into() },
+            fmt_opt(f.length),
+            f.wall_s,
+            fmt_opt(f.search_s),
+        )
+    }
+}
+
+fn yes_no(b: bool) -> String {
+    if b { "yes" } else { "no" }.to_string()
+}
+
+/// The run with the median wall time (solved runs first).
+fn median_run(mut runs: Vec<RunResult>) -> RunResult {
+    runs.sort_by(|a, b| b.solved.cmp(&a.solved).then(a.wall_s.total_cmp(&b.wall_s)));
+    let n_solved = runs.iter().filter(|r| r.solved).count().max(1);
+    runs.swap_remove((n_solved - 1) / 2)
+}
+
+fn run_ours(me: &Path, domain: &Path, problem: &Path, args: &BenchArgs) -> RunResult {
+    let mut cmd = Command::new(me);
+    cmd.arg("plan")
+        .arg(domain)
+        .arg(problem)
+        .arg("--json")
+        .arg("--time-limit")
+        .arg(args.time_limit.to_string());
+    if args.optimal {
+        cmd.arg("--optimal");
+    }
+    let start = Instant::now();
+    let out = cmd.output();
+    let wall_s = start.elapsed().as_secs_f64();
+    let Ok(out) = out else { return RunResult { wall_s, ..RunResult::default() } };
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap_or_default();
+    let solved = matches!(json["status"].as_str(), Some("plan" | "trivial"));
+    let steps: Option<Vec<String>> = json["plan"]
+        .as_array()
+        .map(|a| a.iter().filter_map(|s| s.as_str().map(str::to_string)).collect());
+    RunResult {
+        solved,
+        length: json["length"].as_u64().map(|l| l as usize),
+        wall_s,
+        search_s: json["time_s"]["search"].as_f64(),
+        plan: steps.map(|s| s.join("\n") + "\n"),
+    }
+}
+
+fn run_fd(
+    python: &Path,
+    fd: &Path,
+    domain: &Path,
+    problem: &Path,
+    args: &BenchArgs,
+    dir: &Path,
+) -> RunResult {
+    let _ = std::fs::create_dir_all(dir);
+    let mut cmd = Command::new(python);
+    cmd.current_dir(dir)
+        .arg(abs(fd))
+        .arg("--overall-time-limit")
+        .arg(format!("{}s", args.time_limit.ceil()));
+    if args.optimal {
+        cmd.arg(abs(domain)).arg(abs(problem)).arg("--search").arg("astar(lmcut())");
+    } else {
+        cmd.arg("--alias").arg("lama-first").arg(abs(domain)).arg(abs(problem));
+    }
+    let start = Instant::now();
+    let out = cmd.output();
+    let wall_s = start.elapsed().as_secs_f64();
+    let Ok(out) = out else { return RunResult { wall_s, ..RunResult::default() } };
+    let log = String::from_utf8_lossy(&out.stdout);
+    let length = log.lines().find_map(|l| {
+        l.split("Plan length: ").nth(1)?.split_whitespace().next()?.parse::<usize>().ok()
+    });
+    let search_s = log.lines().find_map(|l| {
+        l.split("Search time: ").nth(1)?.trim_end_matches('s').trim().parse::<f64>().ok()
+    });
+    let plan = std::fs::read_to_string(dir.join("sas_plan")).ok();
+    let _ = std::fs::remove_file(dir.join("sas_plan"));
+    RunResult {
+        solved: out.status.code() == Some(0) && length.is_some(),
+        length,
+        wall_s,
+        search_s,
+        plan,
+    }
+}
+
+fn abs(p: &Path) -> PathBuf {
+    std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf())
+}
+
+/// Our validator's verdict, and VAL's if it is given.
+fn check_plan(
+    domain: &Path,
+    problem: &Path,
+    plan: &str,
+    val: Option<&Path>,
+    tmp: &Path,
+) -> (bool, Option<bool>) {
+    let (Ok(d), Ok(p)) = (std::fs::read_to_string(domain), std::fs::read_to_string(problem)) else {
+        return (false, None);
+    };
+    let analysis = pddl::analyze(Input { domain: &d, problem: Some(&p), plan: None });
+    let parsed = pddl::parse_plan(plan);
+    let ours = match &analysis.problem {
+        Some(prob) if !analysis.has_errors() && !parsed.has_errors() => {
+            let texts = pddl::Texts { domain: &d, problem: &p, plan };
+            planner::validate::validate(&analysis.domain, prob, &parsed.value, texts).valid
+        }
+        _ => false,
+    };
+    let val_verdict = val.map(|v| {
+        let file = tmp.join("plan.txt");
+        if std::fs::write(&file, plan).is_err() {
+            return false;
+        }
+        Command::new(v)
+            .arg(domain)
+            .arg(problem)
+            .arg(&file)
+            .output()
+            .map(|o| String::from_utf8_lossy(&o.stdout).contains("Plan valid"))
+            .unwrap_or(false)
+    });
+    (ours, val_verdict)
+}
+
+fn median(mut xs: Vec<f64>) -> Option<f64> {
+    if xs.is_empty() {
+        return None;
+    }
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len();
+    Some(if n % 2 == 1 { xs[n / 2] } else { (xs[n / 2 - 1] + xs[n / 2]) / 2.0 })
+}
+
+fn summary(rows: &[Row], optimal: bool) {
+    let n = rows.len();
+    let solved = rows.iter().filter(|r| r.ours.solved).count();
+    let valid = rows.iter().filter(|r| r.valid.is_some_and(|(v, _)| v)).count();
+    let total_len: usize = rows.iter().filter_map(|r| r.ours.length).sum();
+    let wall = median(rows.iter().map(|r| r.ours.wall_s).collect());
+    // Unsolved runs count as infinitely slow for the median search time.
+    let search = median(
+        rows.iter()
+            .map(|r| {
+                if r.ours.solved { r.ours.search_s.unwrap_or(f64::INFINITY) } else { f64::INFINITY }
+            })
+            .collect(),
+    );
+    outln!();
+    outln!(
+        "pddl-art: solved {solved}/{n}, valid plans {valid}/{solved}, total length {total_len}, median wall {:.3} s, median search {:.4} s",
+        wall.unwrap_or(0.0),
+        search.unwrap_or(0.0)
+    );
+    let fd_rows: Vec<&Row> = rows.iter().filter(|r| r.fd.is_some()).collect();
+    if fd_rows.is_empty() {
+        return;
+    }
+    let fd = |r: &Row| r.fd.clone().unwrap_or_default();
+    let fd_solved = fd_rows.iter().filter(|r| fd(r).solved).count();
+    let fd_len: usize = fd_rows.iter().filter_map(|r| fd(r).length).sum();
+    let fd_wall = median(fd_rows.iter().map(|r| fd(r).wall_s).collect());
+    let fd_search =
+        median(
+            fd_rows
+                .iter()
+                .map(|r| {
+                    if fd(r).solved {
+                        fd(r).search_s.unwrap_or(f64::INFINITY)
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .collect(),
+        );
+    let ratios = median(fd_rows.iter().map(|r| r.ours.wall_s / fd(r).wall_s.max(1e-9)).collect());
+    outln!(
+        "Fast Downward: solved {fd_solved}/{n}, total length {fd_len}, median wall {:.3} s, median search {:.4} s",
+        fd_wall.unwrap_or(0.0),
+        fd_search.unwrap_or(0.0)
+    );
+    outln!(
+        "median wall ratio pddl-art / FD: {:.3} (ratio of medians {:.3}); median search ratio {:.3}",
+        ratios.unwrap_or(0.0),
+        wall.unwrap_or(0.0) / fd_wall.unwrap_or(1.0).max(1e-9),
+        search.unwrap_or(0.0) / fd_search.unwrap_or(1.0).max(1e-9)
+    );
+    if optimal {
+        let both: Vec<&&Row> = fd_rows.iter().filter(|r| r.ours.solved && fd(r).solved).collect();
+        let equal = both.iter().filter(|r| r.ours.length == fd(r).length).count();
+        outln!(
+            "plan lengths equal to Fast Downward's on {equal}/{} instances both solved",
+            both.len()
+        );
+    }
+}
+
+fn bench_parse(folder: &Path) -> u8 {
+    let mut files = Vec::new();
+    collect_pddl(folder, &mut files);
+    files.sort();
+    let mut problems = Vec::new();
+    let mut domains = Vec::new();
+    for f in &files {
+        let Ok(text) = std::fs::read_to_string(f) else { continue };
+        let head: String = text.chars().take(400).collect::<String>().to_ascii_lowercase();
+        if head.contains("(domain") {
+            domains.push(text);
+        } else {
+            problems.push(text);
+        }
+    }
+    let bytes: usize = problems.iter().map(String::len).sum();
+    if bytes == 0 {
+        errln!("error: no problem files under `{}`", folder.display());
+        return exit::INPUT_ERRORS;
+    }
+    // The problems, concatenated into one text of many `(define (problem ...))` forms.
+    let all = problems.join("\n");
+    let mut rounds = 0usize;
+    let start = Instant::now();
+    let mut defs = 0usize;
+    while start.elapsed().as_secs_f64() < 2.0 || rounds < 3 {
+        let parsed = pddl::parse_pddl_all(&all, pddl::FileRole::Problem);
+        defs = parsed.value.len();
+        rounds += 1;
+    }
+    let secs = start.elapsed().as_secs_f64();
+    let mb_s = (all.len() * rounds) as f64 / secs / 1e6;
+    outln!(
+        "parse: {} problem files ({} definitions), {:.1} MB concatenated, {rounds} rounds in {secs:.2} s: {mb_s:.0} MB/s",
+        problems.len(),
+        defs,
+        all.len() as f64 / 1e6
+    );
+    let start = Instant::now();
+    let mut n_checked = 0;
+    for d in &domains {
+        let a = pddl::analyze(Input { domain: d, problem: None, plan: None });
+        n_checked += usize::from(!a.has_errors());
+    }
+    outln!(
+        "check: {n_checked}/{} domains without errors in {:.3} s",
+        domains.len(),
+        start.elapsed().as_secs_f64()
+    );
+    exit::OK
+}
+
+fn collect_pddl(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            collect_pddl(&p, out);
+        } else if p.extension().is_some_and(|x| x == "pddl") {
+            out.push(p);
+        }
+    }
 }

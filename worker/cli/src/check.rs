@@ -6,6 +6,7 @@ use pddl::{Input, SourceFile, Sources};
 
 use crate::exit;
 use crate::files::{InputFile, read};
+use crate::output::{errln, outln};
 
 pub fn run(domain: &Path, problem: Option<&Path>, json: bool) -> u8 {
     let d = match read(domain) {
@@ -31,14 +32,14 @@ pub fn run(domain: &Path, problem: Option<&Path>, json: bool) -> u8 {
             "files": files_json(&d, p.as_ref()),
             "diagnostics": analysis.diagnostics,
         });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
     } else {
         let sources = sources(&d, p.as_ref(), None);
         for diag in &analysis.diagnostics {
-            println!("{}", pddl::render(diag, &sources));
+            outln!("{}", pddl::render(diag, &sources));
         }
         let what = if analysis.problem.is_some() { "domain and problem" } else { "domain" };
-        println!("{what}: {}, {}", plural(n_errors, "error"), plural(n_warnings, "warning"));
+        outln!("{what}: {}, {}", plural(n_errors, "error"), plural(n_warnings, "warning"));
     }
     if n_errors > 0 { exit::INPUT_ERRORS } else { exit::OK }
 }
@@ -48,7 +49,7 @@ pub fn plural(n: usize, what: &str) -> String {
 }
 
 pub fn io_error(e: &crate::files::ReadError) -> u8 {
-    eprintln!("error: {e}");
+    errln!("error: {e}");
     exit::INPUT_IO
 }
 

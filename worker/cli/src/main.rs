@@ -1,13 +1,11 @@
 //! `pddl-art`: the native worker. Checks PDDL, plans, validates plans, and benchmarks the
 //! planner; all file reading and printing happens here, the engine crates take values.
 
-// The command line's job is printing.
-#![allow(clippy::print_stdout, clippy::print_stderr)]
-
 mod bench;
 mod check;
 mod exit;
 mod files;
+mod output;
 mod plan;
 mod validate;
 

@@ -9,6 +9,7 @@ use planner::search::{Budget, LimitKind, Mode, Outcome, Unsolvable};
 use crate::check::{io_error, sources};
 use crate::exit;
 use crate::files::read;
+use crate::output::{errln, out, outln};
 
 pub struct PlanArgs {
     pub domain: PathBuf,
@@ -35,9 +36,9 @@ pub fn run(args: PlanArgs) -> u8 {
     if analysis.has_errors() {
         let srcs = sources(&d, Some(&p), None);
         for diag in analysis.diagnostics.iter().filter(|x| x.is_error()) {
-            eprintln!("{}", pddl::render(diag, &srcs));
+            errln!("{}", pddl::render(diag, &srcs));
         }
-        eprintln!("error: the input has errors; no plan was searched for (see `pddl-art check`)");
+        errln!("error: the input has errors; no plan was searched for (see `pddl-art check`)");
         return exit::INPUT_ERRORS;
     }
     let Some(problem) = analysis.problem.as_ref() else { return exit::INPUT_ERRORS };
@@ -46,7 +47,7 @@ pub fn run(args: PlanArgs) -> u8 {
         Ok(t) => t,
         Err(e) => {
             let diag = e.to_diagnostic(&d.text, &p.text);
-            eprintln!("{}", pddl::render(&diag, &sources(&d, Some(&p), None)));
+            errln!("{}", pddl::render(&diag, &sources(&d, Some(&p), None)));
             return match e {
                 planner::GroundError::TooLarge { .. } => exit::LIMIT_MEMORY,
                 _ => exit::INPUT_UNSUPPORTED,
@@ -115,7 +116,7 @@ pub fn run(args: PlanArgs) -> u8 {
     if let (true, Some(out)) = (has_plan, &args.out)
         && let Err(e) = std::fs::write(out, &plan_text)
     {
-        eprintln!("error: cannot write `{}`: {e}", out.display());
+        errln!("error: cannot write `{}`: {e}", out.display());
         return exit::INPUT_IO;
     }
     if args.json {
@@ -137,23 +138,23 @@ pub fn run(args: PlanArgs) -> u8 {
             "ground": task.stats,
             "time_s": { "parse": parse_secs, "ground": ground_secs, "search": search_secs, "total": start.elapsed().as_secs_f64() },
         });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
         return code;
     }
     match &result.outcome {
-        Outcome::Plan { .. } => print!("{plan_text}"),
+        Outcome::Plan { .. } => out!("{plan_text}"),
         Outcome::Trivial => {
-            print!("{plan_text}");
-            eprintln!("note: the goal already holds in the initial state: the plan is empty");
+            out!("{plan_text}");
+            errln!("note: the goal already holds in the initial state: the plan is empty");
         }
         Outcome::Unsolvable(Unsolvable::RelaxedUnreachable { facts }) => {
-            eprintln!("unsolvable: the goal cannot be reached even ignoring delete effects");
+            errln!("unsolvable: the goal cannot be reached even ignoring delete effects");
             if !facts.is_empty() {
-                eprintln!("  unreachable goal facts: {}", facts.join(" "));
+                errln!("  unreachable goal facts: {}", facts.join(" "));
             }
         }
         Outcome::Unsolvable(Unsolvable::Exhausted) => {
-            eprintln!(
+            errln!(
                 "unsolvable: the search explored all {} reachable states",
                 result.stats.registered
             );
@@ -165,7 +166,7 @@ pub fn run(args: PlanArgs) -> u8 {
                 LimitKind::Nodes => "expansion limit",
                 LimitKind::Cancelled => "cancellation",
             };
-            eprintln!(
+            errln!(
                 "no plan: the search stopped at the {what} after {} expansions",
                 result.stats.expanded
             );

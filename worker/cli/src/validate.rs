@@ -8,6 +8,7 @@ use planner::validate::{Failure, validate};
 use crate::check::{files_json, io_error, plural, sources};
 use crate::exit;
 use crate::files::read;
+use crate::output::outln;
 
 pub fn run(domain: &Path, problem: &Path, plan: &Path, json: bool) -> u8 {
     let (d, p, pl) = match (read(domain), read(problem), read(plan)) {
@@ -28,14 +29,14 @@ pub fn run(domain: &Path, problem: &Path, plan: &Path, json: bool) -> u8 {
                 "files": files_json(&d, Some(&p)),
                 "diagnostics": input_errors,
             });
-            println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+            outln!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
         } else {
             for diag in &input_errors {
-                println!("{}", pddl::render(diag, &srcs));
+                outln!("{}", pddl::render(diag, &srcs));
             }
             let in_plan = input_errors.iter().all(|x| x.location.file == FileRole::Plan);
             let what = if in_plan { "the plan file" } else { "the domain or problem" };
-            println!("cannot validate: {what} has {}", plural(input_errors.len(), "error"));
+            outln!("cannot validate: {what} has {}", plural(input_errors.len(), "error"));
         }
         return exit::INPUT_ERRORS;
     }
@@ -53,28 +54,28 @@ pub fn run(domain: &Path, problem: &Path, plan: &Path, json: bool) -> u8 {
             "files": { "domain": d.name, "problem": p.name, "plan": pl.name },
             "diagnostics": v.diagnostics,
         });
-        println!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        outln!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
     } else {
         for diag in &v.diagnostics {
-            println!("{}", pddl::render(diag, &srcs));
+            outln!("{}", pddl::render(diag, &srcs));
         }
         match &v.failure {
-            None => println!(
+            None => outln!(
                 "plan valid: {}, cost {}",
                 plural(n_steps, "step"),
                 pddl::plan::format_number(v.cost)
             ),
             Some(Failure::Malformed) => {
-                println!("plan invalid: it does not fit the domain and problem")
+                outln!("plan invalid: it does not fit the domain and problem")
             }
             Some(Failure::Precondition { step, action, .. }) => {
-                println!("plan invalid: step {step} of {n_steps}, `{action}`, is not applicable")
+                outln!("plan invalid: step {step} of {n_steps}, `{action}`, is not applicable")
             }
-            Some(Failure::Effect { step, .. }) => println!(
-                "plan invalid: step {step} of {n_steps} has effects that cannot be applied"
-            ),
+            Some(Failure::Effect { step, .. }) => {
+                outln!("plan invalid: step {step} of {n_steps} has effects that cannot be applied")
+            }
             Some(Failure::Goal { unsatisfied }) => {
-                println!(
+                outln!(
                     "plan invalid: the goal does not hold after the plan ({} unmet)",
                     unsatisfied.len()
                 )

@@ -23,6 +23,13 @@ impl Name {
         Name { text: text.into(), span }
     }
 
+    /// A name from a slice of the source (the parser's fast path: short names are copied
+    /// inline without further inspection).
+    pub fn from_source(text: &str, span: Span) -> Name {
+        let text = if text.len() <= 23 { SmolStr::new_inline(text) } else { SmolStr::new(text) };
+        Name { text, span }
+    }
+
     /// The case-folded form under which the name is declared and looked up.
     pub fn key(&self) -> SmolStr {
         fold(&self.text)
@@ -159,8 +166,8 @@ impl std::fmt::Display for Term {
 pub struct Atom {
     /// The predicate (or function) name.
     pub pred: Name,
-    /// The arguments.
-    pub args: Vec<Term>,
+    /// The arguments (a boxed slice: atoms are the bulk of large problems).
+    pub args: Box<[Term]>,
     /// The whole `( ... )`.
     pub span: Span,
 }
@@ -242,8 +249,8 @@ impl CompareOp {
 pub enum NumExpr {
     /// A literal.
     Number(f64, Span),
-    /// A function term `(f a b)` or `(total-cost)`.
-    Fluent(Atom),
+    /// A function term `(f a b)` or `(total-cost)` (boxed: rare, and atoms are large).
+    Fluent(Box<Atom>),
     /// `(op a b)`.
     Binary(BinaryOp, Box<NumExpr>, Box<NumExpr>, Span),
     /// `(- a)`.

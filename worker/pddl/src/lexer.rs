@@ -25,7 +25,8 @@ pub struct Token {
     pub span: Span,
 }
 
-/// Byte classes: 0 word, 1 whitespace, 2 `(`, 3 `)`, 4 `;`.
+/// Byte classes: 0 word, 1 whitespace, 2 `(`, 3 `)`, 4 `;`, 5 `?` (starts a word, ends
+/// the one before).
 const CLASS: [u8; 256] = {
     let mut t = [0u8; 256];
     t[b' ' as usize] = 1;
@@ -37,41 +38,68 @@ const CLASS: [u8; 256] = {
     t[b'(' as usize] = 2;
     t[b')' as usize] = 3;
     t[b';' as usize] = 4;
+    t[b'?' as usize] = 5;
     t
 };
 
-/// Splits `text` into tokens.
-pub fn tokenize(text: &str) -> Vec<Token> {
-    let bytes = text.as_bytes();
-    let mut tokens = Vec::with_capacity(bytes.len() / 5 + 16);
-    let mut i = 0;
-    let n = bytes.len();
-    while i < n {
-        match CLASS[bytes[i] as usize] {
-            1 => i += 1,
-            2 => {
-                tokens.push(Token { kind: TokenKind::Open, span: Span::new(i, i + 1) });
-                i += 1;
-            }
-            3 => {
-                tokens.push(Token { kind: TokenKind::Close, span: Span::new(i, i + 1) });
-                i += 1;
-            }
-            4 => {
-                while i < n && bytes[i] != b'\n' && bytes[i] != b'\r' {
+/// An incremental lexer: tokens on demand, so the parser keeps only a small window of them.
+#[derive(Clone, Debug)]
+pub struct Lexer<'s> {
+    bytes: &'s [u8],
+    pos: usize,
+}
+
+impl<'s> Lexer<'s> {
+    /// A lexer at the start of `text`.
+    pub fn new(text: &'s str) -> Lexer<'s> {
+        Lexer { bytes: text.as_bytes(), pos: 0 }
+    }
+
+    /// Appends up to `max` further tokens to `out`; returns how many (0 at the end).
+    pub fn fill(&mut self, out: &mut Vec<Token>, max: usize) -> usize {
+        let bytes = self.bytes;
+        let n = bytes.len();
+        let mut i = self.pos;
+        let mut count = 0;
+        while i < n && count < max {
+            match CLASS[bytes[i] as usize] {
+                1 => i += 1,
+                2 => {
+                    out.push(Token { kind: TokenKind::Open, span: Span::new(i, i + 1) });
+                    count += 1;
                     i += 1;
                 }
-            }
-            _ => {
-                let start = i;
-                i += 1;
-                while i < n && CLASS[bytes[i] as usize] == 0 && bytes[i] != b'?' {
+                3 => {
+                    out.push(Token { kind: TokenKind::Close, span: Span::new(i, i + 1) });
+                    count += 1;
                     i += 1;
                 }
-                tokens.push(Token { kind: TokenKind::Word, span: Span::new(start, i) });
+                4 => {
+                    while i < n && bytes[i] != b'\n' && bytes[i] != b'\r' {
+                        i += 1;
+                    }
+                }
+                _ => {
+                    let start = i;
+                    i += 1;
+                    while i < n && CLASS[bytes[i] as usize] == 0 {
+                        i += 1;
+                    }
+                    out.push(Token { kind: TokenKind::Word, span: Span::new(start, i) });
+                    count += 1;
+                }
             }
         }
+        self.pos = i;
+        count
     }
+}
+
+/// Splits `text` into tokens.
+pub fn tokenize(text: &str) -> Vec<Token> {
+    let mut tokens = Vec::with_capacity(text.len() / 3 + 16);
+    let mut lexer = Lexer::new(text);
+    while lexer.fill(&mut tokens, usize::MAX) > 0 {}
     tokens
 }
 

@@ -28,7 +28,10 @@ pub mod types;
 pub use ast::{Domain, Name, Problem};
 pub use check::{Texts, check_domain, check_plan, check_problem};
 pub use diagnostic::{Diagnostic, DiagnosticKind, FileRole, Location, Severity, has_errors};
-pub use parser::{Parsed, PddlFile, parse_domain, parse_pddl, parse_plan, parse_problem};
+pub use parser::{
+    Definition, Parsed, PddlFile, parse_domain, parse_pddl, parse_pddl_all, parse_plan,
+    parse_problem,
+};
 pub use plan::{CostKind, Plan, PlanStep};
 pub use printer::{print_domain, print_problem};
 pub use render::{SourceFile, Sources, render, render_all};

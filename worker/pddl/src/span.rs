@@ -95,6 +95,11 @@ impl<'s> LineIndex<'s> {
     pub fn new(text: &'s str) -> LineIndex<'s> {
         let bytes = text.as_bytes();
         let mut line_starts = vec![0u32];
+        if !bytes.contains(&b'\r') {
+            // The common case: `match_indices` finds newlines with a fast byte search.
+            line_starts.extend(text.match_indices('\n').map(|(i, _)| clamp_u32(i + 1)));
+            return LineIndex { text, line_starts };
+        }
         let mut i = 0;
         while i < bytes.len() {
             match bytes[i] {

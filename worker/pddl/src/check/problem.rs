@@ -120,7 +120,7 @@ impl Checker<'_> {
         let cond = crate::ast::Condition {
             kind: crate::ast::ConditionKind::Compare(
                 crate::ast::CompareOp::Eq,
-                NumExpr::Fluent(a.clone()),
+                NumExpr::Fluent(Box::new(a.clone())),
                 NumExpr::Number(0.0, a.span),
             ),
             span: a.span,

@@ -2,11 +2,20 @@
 
 use crate::ast::Name;
 use crate::diagnostic::{Diagnostic, DiagnosticKind, FileRole, Location};
-use crate::lexer::{Token, TokenKind, tokenize};
+use crate::lexer::{Lexer, Token, TokenKind};
 use crate::span::{LineIndex, Span};
 
 /// Lists nested deeper than this are skipped with a diagnostic (no stack overflow).
 const MAX_DEPTH: usize = 200;
+
+/// Tokens always lexed ahead of the cursor (what `peek_at` may ask for).
+const LOOKAHEAD: usize = 4;
+/// Tokens kept behind the cursor (for `prev_span` and `back_one`).
+const HISTORY: usize = 16;
+/// Tokens the window may grow to before old ones are dropped.
+const WINDOW: usize = 4096;
+/// Tokens lexed at a time.
+const BATCH: usize = 512;
 
 /// Keywords that open a top-level section of a domain or problem.
 pub(crate) const SECTIONS: &[&str] = &[
@@ -53,10 +62,15 @@ struct Open {
 
 pub(crate) struct Parser<'s> {
     pub(crate) text: &'s str,
-    pub(crate) lines: LineIndex<'s>,
+    /// Built on the first diagnostic: most texts have none.
+    lines: std::cell::OnceCell<LineIndex<'s>>,
     pub(crate) file: FileRole,
+    /// A window of tokens: `toks[0]` is token number `base`. Tokens are lexed on demand
+    /// and old ones dropped, so the window stays small (and in cache) for any text size.
     toks: Vec<Token>,
-    pub(crate) pos: usize,
+    base: usize,
+    lexer: Lexer<'s>,
+    pos: usize,
     diags: Vec<Diagnostic>,
     stack: Vec<Open>,
     /// Token index where a missing `)` was reported; enclosing lists close there silently.
@@ -67,18 +81,57 @@ pub(crate) struct Parser<'s> {
 
 impl<'s> Parser<'s> {
     pub(crate) fn new(text: &'s str, file: FileRole) -> Parser<'s> {
-        Parser {
+        let mut p = Parser {
             text,
-            lines: LineIndex::new(text),
+            lines: std::cell::OnceCell::new(),
             file,
-            toks: tokenize(text),
+            toks: Vec::with_capacity(WINDOW + 2 * BATCH),
+            base: 0,
+            lexer: Lexer::new(text),
             pos: 0,
             diags: Vec::new(),
             stack: Vec::new(),
             recovering_at: None,
             eof_reported: false,
             too_deep_reported: false,
+        };
+        p.ensure(LOOKAHEAD);
+        p
+    }
+
+    /// Makes sure the tokens up to `abs` are lexed (unless the text ends first).
+    fn ensure(&mut self, abs: usize) {
+        while self.base + self.toks.len() <= abs {
+            if self.lexer.fill(&mut self.toks, BATCH) == 0 {
+                return;
+            }
         }
+    }
+
+    /// Moves the cursor, keeping `LOOKAHEAD` tokens ahead lexed and the window small.
+    #[inline]
+    fn set_pos(&mut self, pos: usize) {
+        self.pos = pos;
+        if pos - self.base > WINDOW {
+            let keep_from = pos - HISTORY;
+            self.toks.drain(..keep_from - self.base);
+            self.base = keep_from;
+        }
+        if self.base + self.toks.len() <= pos + LOOKAHEAD {
+            self.ensure(pos + LOOKAHEAD);
+        }
+    }
+
+    /// Steps back one token (recovery re-reads a keyword).
+    pub(crate) fn back_one(&mut self) {
+        if self.pos > self.base {
+            self.pos -= 1;
+        }
+    }
+
+    #[inline]
+    fn tok(&self, abs: usize) -> Option<Token> {
+        self.toks.get(abs.checked_sub(self.base)?).copied()
     }
 
     pub(crate) fn finish(mut self) -> Vec<Diagnostic> {
@@ -88,8 +141,12 @@ impl<'s> Parser<'s> {
 
     // Diagnostics.
 
+    pub(crate) fn lines(&self) -> &LineIndex<'s> {
+        self.lines.get_or_init(|| LineIndex::new(self.text))
+    }
+
     pub(crate) fn loc(&self, span: Span) -> Location {
-        Location::new(self.file, &self.lines, span)
+        Location::new(self.file, self.lines(), span)
     }
 
     pub(crate) fn push(&mut self, d: Diagnostic) {
@@ -104,17 +161,19 @@ impl<'s> Parser<'s> {
     /// Whether the cursor stands where a missing `)` was already reported: messages about
     /// what the unfinished list lacks would only repeat that.
     pub(crate) fn recovering(&self) -> bool {
-        self.recovering_at == Some(self.pos) || (self.pos >= self.toks.len() && self.eof_reported)
+        self.recovering_at == Some(self.pos) || (self.at_eof() && self.eof_reported)
     }
 
     // Tokens.
 
     pub(crate) fn peek(&self) -> Option<Token> {
-        self.toks.get(self.pos).copied()
+        self.tok(self.pos)
     }
 
+    /// The token `ahead` places after the cursor (`ahead` at most `LOOKAHEAD`).
     pub(crate) fn peek_at(&self, ahead: usize) -> Option<Token> {
-        self.toks.get(self.pos + ahead).copied()
+        debug_assert!(ahead <= LOOKAHEAD);
+        self.tok(self.pos + ahead)
     }
 
     pub(crate) fn text_of(&self, span: Span) -> &'s str {
@@ -139,6 +198,59 @@ impl<'s> Parser<'s> {
         }
     }
 
+    /// Reads ahead, without consuming, an atom's plain body: a predicate name and names or
+    /// variables up to a `)`, in one pass over the tokens. Returns the predicate, the terms
+    /// and how many tokens they span, or `None` if the body is anything else.
+    pub(crate) fn scan_plain_atom(&mut self) -> Option<(Name, Box<[crate::ast::Term]>, usize)> {
+        use crate::ast::Term;
+        // First pass: count the words up to `)`, bailing out on anything unusual.
+        let mut n = 0;
+        loop {
+            let abs = self.pos + n;
+            if abs >= self.base + self.toks.len() {
+                self.ensure(abs);
+            }
+            let t = self.tok(abs)?;
+            match t.kind {
+                TokenKind::Close => break,
+                TokenKind::Open => return None,
+                TokenKind::Word => {
+                    let w = &self.text.as_bytes()[t.span.range()];
+                    if w[0] == b':' || w == b"-" || w == b"?" || (n == 0 && w[0] == b'?') {
+                        return None;
+                    }
+                    n += 1;
+                }
+            }
+        }
+        if n == 0 {
+            return None;
+        }
+        // Second pass: build the atom with exactly sized arguments.
+        let start = self.pos - self.base;
+        let toks = &self.toks[start..start + n];
+        let pred = Name::from_source(&self.text[toks[0].span.range()], toks[0].span);
+        let args: Box<[Term]> = toks[1..]
+            .iter()
+            .map(|t| {
+                let w = &self.text[t.span.range()];
+                match w.strip_prefix('?') {
+                    Some(v) => Term::Var(Name::from_source(
+                        v,
+                        Span::new(t.span.start as usize + 1, t.span.end as usize),
+                    )),
+                    None => Term::Const(Name::from_source(w, t.span)),
+                }
+            })
+            .collect();
+        Some((pred, args, n))
+    }
+
+    /// Consumes `n` tokens.
+    pub(crate) fn skip_tokens(&mut self, n: usize) {
+        self.set_pos(self.pos + n);
+    }
+
     pub(crate) fn at_open(&self) -> bool {
         matches!(self.peek(), Some(t) if t.kind == TokenKind::Open)
     }
@@ -148,7 +260,7 @@ impl<'s> Parser<'s> {
     }
 
     pub(crate) fn at_eof(&self) -> bool {
-        self.pos >= self.toks.len()
+        self.tok(self.pos).is_none()
     }
 
     /// The span of the token at the cursor, or the empty span at the end of the text.
@@ -158,7 +270,7 @@ impl<'s> Parser<'s> {
 
     /// The span of the last token consumed.
     pub(crate) fn prev_span(&self) -> Span {
-        match self.pos.checked_sub(1).and_then(|i| self.toks.get(i)) {
+        match self.pos.checked_sub(1).and_then(|i| self.tok(i)) {
             Some(t) => t.span,
             None => Span::at(0),
         }
@@ -167,7 +279,7 @@ impl<'s> Parser<'s> {
     pub(crate) fn bump(&mut self) -> Option<Token> {
         let t = self.peek();
         if t.is_some() {
-            self.pos += 1;
+            self.set_pos(self.pos + 1);
         }
         t
     }
@@ -175,14 +287,16 @@ impl<'s> Parser<'s> {
     /// Whether the next tokens start a top-level section `(:keyword`.
     pub(crate) fn at_section_start(&self) -> bool {
         match self.peek_head() {
-            Some(w) => SECTIONS.iter().any(|s| s.eq_ignore_ascii_case(w)),
+            Some(w) => w.starts_with(':') && SECTIONS.iter().any(|s| s.eq_ignore_ascii_case(w)),
             None => false,
         }
     }
 
     fn at_action_keyword(&self) -> bool {
         match self.peek_word() {
-            Some(w) => ACTION_KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(w)),
+            Some(w) => {
+                w.starts_with(':') && ACTION_KEYWORDS.iter().any(|k| k.eq_ignore_ascii_case(w))
+            }
             None => false,
         }
     }
@@ -212,7 +326,7 @@ impl<'s> Parser<'s> {
         if t.kind != TokenKind::Open {
             return None;
         }
-        self.pos += 1;
+        self.set_pos(self.pos + 1);
         let head = match self.peek() {
             Some(w) if w.kind == TokenKind::Word => Some(w.span),
             _ => None,
@@ -254,7 +368,7 @@ impl<'s> Parser<'s> {
     }
 
     fn describe(&self, open: &Open) -> String {
-        let at = self.lines.line_col(open.span.start);
+        let at = self.lines().line_col(open.span.start);
         match open.head {
             Some(h) => format!("`({}` opened at {at}", self.text_of(h)),
             None => format!("`(` opened at {at}"),
@@ -265,9 +379,8 @@ impl<'s> Parser<'s> {
     /// of the whole list.
     pub(crate) fn close(&mut self) -> Span {
         let Some(open) = self.stack.pop() else { return self.here() };
-        if self.at_close_token() {
-            let t = self.toks[self.pos];
-            self.pos += 1;
+        if let Some(t) = self.peek().filter(|t| t.kind == TokenKind::Close) {
+            self.set_pos(self.pos + 1);
             return open.span.to(t.span);
         }
         let end = self.prev_span();
@@ -305,7 +418,7 @@ impl<'s> Parser<'s> {
             } else {
                 format!("`{}`", self.text_of(next))
             };
-            let next_at = self.lines.line_col(next.start);
+            let next_at = self.lines().line_col(next.start);
             let message = format!(
                 "missing `)`: {} is still open where {what} begins at {next_at}",
                 self.describe(&open)
@@ -368,7 +481,7 @@ impl<'s> Parser<'s> {
         if t.kind != TokenKind::Word {
             return None;
         }
-        self.pos += 1;
+        self.set_pos(self.pos + 1);
         Some((self.text_of(t.span), t.span))
     }
 
@@ -376,7 +489,7 @@ impl<'s> Parser<'s> {
     pub(crate) fn eat_keyword(&mut self, kw: &str) -> bool {
         match self.peek_word() {
             Some(w) if w.eq_ignore_ascii_case(kw) => {
-                self.pos += 1;
+                self.set_pos(self.pos + 1);
                 true
             }
             _ => false,
@@ -411,7 +524,7 @@ impl<'s> Parser<'s> {
             );
             return None;
         }
-        Some(Name::new(text, span))
+        Some(Name::from_source(text, span))
     }
 
     /// Describes the token at the cursor for "expected X, found Y" messages.
@@ -451,4 +564,29 @@ pub(crate) fn abbreviate(text: &str) -> String {
         out.push_str(" ...");
     }
     out
+}
+
+/// A keyword-sized word, lowercased on the stack (longer words become empty: no keyword is
+/// that long).
+pub(crate) struct Lower {
+    buf: [u8; 16],
+    len: usize,
+}
+
+impl Lower {
+    pub(crate) fn new(word: &str) -> Lower {
+        let mut buf = [0u8; 16];
+        let bytes = word.as_bytes();
+        if bytes.len() > buf.len() {
+            return Lower { buf, len: 0 };
+        }
+        for (d, s) in buf.iter_mut().zip(bytes) {
+            *d = s.to_ascii_lowercase();
+        }
+        Lower { buf, len: bytes.len() }
+    }
+
+    pub(crate) fn as_str(&self) -> &str {
+        std::str::from_utf8(&self.buf[..self.len]).unwrap_or("")
+    }
 }

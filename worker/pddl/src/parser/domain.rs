@@ -60,6 +60,24 @@ impl<'s> Parser<'s> {
         self.definitions(None)
     }
 
+    /// Every `(define ...)` form of the text.
+    pub(crate) fn all_definitions(&mut self) -> Vec<super::Definition> {
+        let mut out = Vec::new();
+        while !self.at_eof() {
+            if !self.at_open()
+                || !self.peek_head().is_some_and(|h| h.eq_ignore_ascii_case("define"))
+            {
+                self.stray_top_level(!out.is_empty(), None);
+                continue;
+            }
+            match self.peek_define_kind() {
+                Some(DefineKind::Problem) => out.push(super::Definition::Problem(self.problem())),
+                _ => out.push(super::Definition::Domain(self.domain())),
+            }
+        }
+        out
+    }
+
     /// Reads `(define ...)` forms until the end of the text. `want` restricts what may appear.
     fn definitions(&mut self, want: Option<DefineKind>) -> PddlFile {
         let mut file = PddlFile::default();
@@ -231,7 +249,7 @@ impl<'s> Parser<'s> {
             format!(
                 "extra `)`: it closes the `(define`, but the definition goes on with \
                  `({next_text}` at {}",
-                self.lines.line_col(next.start)
+                self.lines().line_col(next.start)
             ),
         )
         .with_label("one `)` too many at or before here")
@@ -308,14 +326,14 @@ impl<'s> Parser<'s> {
                 format!(
                     "extra `)`: it closes `(:action {}` before its `{text}` at {}",
                     action.name,
-                    self.lines.line_col(span.start)
+                    self.lines().line_col(span.start)
                 ),
             )
             .with_label("one `)` too many at or before here")
             .with_hint(format!("remove one `)` so that `{text}` stays inside the action"));
             self.push(d2);
             // Read the rest of the action as if the stray `)` were not there.
-            self.pos -= 1;
+            self.back_one();
             self.reopen(Frame::Action, action.span);
             let mut action = std::mem::replace(action, empty_action());
             self.action_body(&mut action);
@@ -456,7 +474,10 @@ impl<'s> Parser<'s> {
                 self.push(d);
                 continue;
             }
-            out.push(Name::new(flag, Span::new(span.start as usize + 1, span.end as usize)));
+            out.push(Name::from_source(
+                flag,
+                Span::new(span.start as usize + 1, span.end as usize),
+            ));
         }
         out
     }
@@ -558,7 +579,7 @@ impl<'s> Parser<'s> {
                 continue;
             };
             self.bump();
-            let lower = kw.to_ascii_lowercase();
+            let lower = super::cursor::Lower::new(kw);
             let dup = |seen: &mut bool| std::mem::replace(seen, true);
             match lower.as_str() {
                 ":parameters" => {

@@ -79,7 +79,10 @@ impl<'s> Parser<'s> {
                     );
                     return None;
                 }
-                return Some(Name::new(v, Span::new(span.start as usize + 1, span.end as usize)));
+                return Some(Name::from_source(
+                    v,
+                    Span::new(span.start as usize + 1, span.end as usize),
+                ));
             }
             let d = Diagnostic::error(
                 DiagnosticKind::ExpectedVariable,
@@ -98,7 +101,7 @@ impl<'s> Parser<'s> {
             );
             return None;
         }
-        Some(Name::new(text, span))
+        Some(Name::from_source(text, span))
     }
 
     /// A type after `-`: a name or `(either ...)`.
@@ -172,7 +175,7 @@ impl<'s> Parser<'s> {
             );
             return None;
         }
-        Some(Term::Const(Name::new(text, span)))
+        Some(Term::Const(Name::from_source(text, span)))
     }
 
     /// The rest of an atom after `(` (already consumed, frame open): name and terms, then `)`.
@@ -181,6 +184,9 @@ impl<'s> Parser<'s> {
     }
 
     fn atom_rest(&mut self, open: Span) -> Option<Atom> {
+        if let Some(atom) = self.plain_atom(open) {
+            return Some(atom);
+        }
         let pred = self.name("a predicate name");
         let mut args = Vec::new();
         let mut ok = pred.is_some();
@@ -194,7 +200,16 @@ impl<'s> Parser<'s> {
         if !ok {
             return None;
         }
-        Some(Atom { pred: pred?, args, span: open.to(end) })
+        Some(Atom { pred: pred?, args: args.into_boxed_slice(), span: open.to(end) })
+    }
+
+    /// The fast path for the common atom: a predicate and plain terms, then `)`. Returns
+    /// `None` (consuming nothing) for anything else, which the general path then reads.
+    fn plain_atom(&mut self, open: Span) -> Option<Atom> {
+        let (pred, args, n) = self.scan_plain_atom()?;
+        self.skip_tokens(n);
+        let end = self.close();
+        Some(Atom { pred, args, span: open.to(end) })
     }
 
     /// An atom in parentheses, e.g. the argument of `(not ...)` in an effect.
@@ -218,7 +233,7 @@ impl<'s> Parser<'s> {
             return None;
         }
         if let Some(head) = self.peek_word() {
-            let lower = head.to_ascii_lowercase();
+            let lower = super::cursor::Lower::new(head);
             if CONDITION_HEADS.contains(&lower.as_str()) || EFFECT_HEADS.contains(&lower.as_str()) {
                 let span = self.here();
                 self.error(
@@ -265,9 +280,10 @@ impl<'s> Parser<'s> {
             let end = self.close();
             return Condition { kind: ConditionKind::And(Vec::new()), span: open.to(end) };
         }
-        let head = self.peek_word().unwrap_or("").to_ascii_lowercase();
+        let head_lower = super::cursor::Lower::new(self.peek_word().unwrap_or(""));
+        let head = head_lower.as_str();
         let head_span = self.here();
-        let kind = match head.as_str() {
+        let kind = match head {
             "and" | "or" => {
                 self.bump();
                 let mut parts = Vec::new();
@@ -290,8 +306,8 @@ impl<'s> Parser<'s> {
             }
             "exists" | "forall" => {
                 self.bump();
-                let vars = self.quantified_vars(&head);
-                let body = self.single_condition(&head, open);
+                let vars = self.quantified_vars(head);
+                let body = self.single_condition(head, open);
                 if head == "exists" {
                     ConditionKind::Exists(vars, Box::new(body))
                 } else {
@@ -300,7 +316,7 @@ impl<'s> Parser<'s> {
             }
             "=" | "<" | "<=" | ">" | ">=" => {
                 self.bump();
-                self.comparison(&head, head_span)
+                self.comparison(head, head_span)
             }
             "when" | "increase" | "decrease" | "assign" | "scale-up" | "scale-down" => {
                 self.error(
@@ -500,7 +516,7 @@ impl<'s> Parser<'s> {
             return acc;
         }
         match self.atom_rest(open) {
-            Some(atom) => NumExpr::Fluent(atom),
+            Some(atom) => NumExpr::Fluent(Box::new(atom)),
             None => NumExpr::Error(open.to(self.prev_span())),
         }
     }
@@ -529,9 +545,10 @@ impl<'s> Parser<'s> {
             let end = self.close();
             return Effect { kind: EffectKind::And(Vec::new()), span: open.to(end) };
         }
-        let head = self.peek_word().unwrap_or("").to_ascii_lowercase();
+        let head_lower = super::cursor::Lower::new(self.peek_word().unwrap_or(""));
+        let head = head_lower.as_str();
         let head_span = self.here();
-        let kind = match head.as_str() {
+        let kind = match head {
             "and" => {
                 self.bump();
                 let mut parts = Vec::new();
@@ -583,7 +600,7 @@ impl<'s> Parser<'s> {
             }
             "increase" | "decrease" | "assign" | "scale-up" | "scale-down" => {
                 self.bump();
-                let op = match head.as_str() {
+                let op = match head {
                     "increase" => NumericOp::Increase,
                     "decrease" => NumericOp::Decrease,
                     "assign" => NumericOp::Assign,
@@ -619,7 +636,7 @@ impl<'s> Parser<'s> {
                             "expected an effect like `(holding ?x)` or `(and ...)`, found {found}"
                         ),
                     )
-                    .with_hint_opt(did_you_mean(&head, EFFECT_HEADS.iter().copied()));
+                    .with_hint_opt(did_you_mean(head, EFFECT_HEADS.iter().copied()));
                     self.push(d);
                     self.skip_rest("");
                     EffectKind::Error

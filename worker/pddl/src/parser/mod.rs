@@ -63,6 +63,22 @@ pub fn parse_problem(text: &str) -> Parsed<Problem> {
     Parsed { value: problem, diagnostics: p.finish() }
 }
 
+/// One `(define ...)` form.
+#[derive(Clone, Debug)]
+pub enum Definition {
+    /// A domain.
+    Domain(Domain),
+    /// A problem.
+    Problem(Problem),
+}
+
+/// Parses every `(define ...)` form in a text, in order (for collections of problems).
+pub fn parse_pddl_all(text: &str, role: FileRole) -> Parsed<Vec<Definition>> {
+    let mut p = Parser::new(text, role);
+    let defs = p.all_definitions();
+    Parsed { value: defs, diagnostics: p.finish() }
+}
+
 /// Parses a text holding a domain, a problem, or both (in either order). Diagnostics point
 /// into `role`'s file.
 pub fn parse_pddl(text: &str, role: FileRole) -> Parsed<PddlFile> {

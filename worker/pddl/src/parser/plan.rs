@@ -61,7 +61,7 @@ impl<'s> Parser<'s> {
                         );
                         ok = false;
                     } else {
-                        args.push(Name::new(w, span));
+                        args.push(Name::from_source(w, span));
                     }
                 }
             }

@@ -135,8 +135,29 @@ impl<'s> Parser<'s> {
             if self.too_deep() {
                 continue;
             }
-            let head = self.peek_word().unwrap_or("").to_ascii_lowercase();
-            match head.as_str() {
+            // Facts are most of a problem: only words that may be keywords are lowered.
+            let word = self.peek_word().unwrap_or("");
+            let maybe_keyword = word.len() <= 6
+                && matches!(
+                    word.as_bytes().first(),
+                    Some(
+                        b'n' | b'N'
+                            | b'='
+                            | b'a'
+                            | b'A'
+                            | b'o'
+                            | b'O'
+                            | b'f'
+                            | b'F'
+                            | b'e'
+                            | b'E'
+                            | b'w'
+                            | b'W'
+                    )
+                );
+            let head_lower = super::cursor::Lower::new(if maybe_keyword { word } else { "" });
+            let head = head_lower.as_str();
+            match head {
                 "not" => {
                     self.bump();
                     let atom = self.atom("the negated fact");
@@ -220,7 +241,12 @@ impl<'s> Parser<'s> {
     }
 
     fn metric(&mut self, open: crate::span::Span) -> Option<Metric> {
-        let direction = match self.peek_word().map(str::to_ascii_lowercase).as_deref() {
+        let direction = match self
+            .peek_word()
+            .map(super::cursor::Lower::new)
+            .as_ref()
+            .map(super::cursor::Lower::as_str)
+        {
             Some("minimize") => Optimization::Minimize,
             Some("maximize") => Optimization::Maximize,
             _ => {
