@@ -6,7 +6,7 @@ use pddl::{Input, SourceFile, Sources};
 
 use crate::exit;
 use crate::files::{InputFile, read};
-use crate::output::{errln, outln};
+use crate::output::{errln, out, outln};
 
 pub fn run(domain: &Path, problem: Option<&Path>, json: bool) -> u8 {
     let d = match read(domain) {
@@ -68,4 +68,30 @@ pub fn sources<'a>(
         problem: p.map(|f| SourceFile { name: &f.name, text: &f.text }),
         plan: plan.map(|f| SourceFile { name: &f.name, text: &f.text }),
     }
+}
+
+/// `pddl-art fmt FILE`: the canonical form, or the errors that prevent it.
+pub fn fmt(path: &Path) -> u8 {
+    let f = match read(path) {
+        Ok(f) => f,
+        Err(e) => return io_error(&e),
+    };
+    let parsed = pddl::parse_pddl(&f.text, pddl::FileRole::Domain);
+    if parsed.has_errors() {
+        let srcs = sources(&f, None, None);
+        for diag in parsed.diagnostics.iter().filter(|d| d.is_error()) {
+            errln!("{}", pddl::render(diag, &srcs));
+        }
+        errln!("error: `{}` has syntax errors; nothing was printed", f.name);
+        return exit::INPUT_ERRORS;
+    }
+    let mut parts = Vec::new();
+    if let Some(d) = &parsed.value.domain {
+        parts.push(pddl::print_domain(d));
+    }
+    if let Some(p) = &parsed.value.problem {
+        parts.push(pddl::print_problem(p));
+    }
+    out!("{}", parts.join("\n"));
+    exit::OK
 }

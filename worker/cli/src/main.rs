@@ -86,6 +86,13 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print a domain and/or problem in canonical form (standard PDDL that Fast Downward and
+    /// VAL read unchanged).
+    #[command(after_help = exit::TABLE)]
+    Fmt {
+        /// The file (a domain, a problem, or both).
+        file: PathBuf,
+    },
     /// Run the planner on a benchmark set and compare with Fast Downward.
     #[command(after_help = bench::AFTER_HELP)]
     Bench(bench::BenchArgs),
@@ -124,6 +131,7 @@ fn main() -> ExitCode {
         Command::Validate { domain, problem, plan, json } => {
             validate::run(&domain, &problem, &plan, json)
         }
+        Command::Fmt { file } => check::fmt(&file),
         Command::Bench(args) => bench::run(args),
     };
     ExitCode::from(code)

@@ -91,6 +91,7 @@ fn snippet(out: &mut String, loc: &Location, sources: &Sources<'_>, label: Optio
     } else {
         shown.chars().count().saturating_sub(caret_start).max(1)
     };
+    let (shown, caret_start, width) = clip(&shown, caret_start, width);
     let gutter = line_no.to_string().len();
     let _ = writeln!(out, "{line_no:>gutter$} | {shown}");
     let _ = write!(out, "{:gutter$} | {}{}", "", " ".repeat(caret_start), "^".repeat(width));
@@ -100,6 +101,30 @@ fn snippet(out: &mut String, loc: &Location, sources: &Sources<'_>, label: Optio
         }
         None => out.push('\n'),
     }
+}
+
+/// Lines longer than this are shown as a window around the caret.
+const MAX_SHOWN: usize = 120;
+
+/// Cuts a long line to a window around the caret, marking the cuts with `...`.
+fn clip(shown: &str, caret: usize, width: usize) -> (String, usize, usize) {
+    let chars: Vec<char> = shown.chars().collect();
+    if chars.len() <= MAX_SHOWN {
+        return (shown.to_string(), caret, width);
+    }
+    let start = caret.saturating_sub(MAX_SHOWN / 2);
+    let end = (start + MAX_SHOWN).min(chars.len());
+    let mut s = String::new();
+    let mut caret_out = caret - start;
+    if start > 0 {
+        s.push_str("...");
+        caret_out += 3;
+    }
+    s.extend(&chars[start..end]);
+    if end < chars.len() {
+        s.push_str("...");
+    }
+    (s, caret_out, width.min(end.saturating_sub(caret)).max(1))
 }
 
 /// Expands tabs in `line` and returns it with the 0-based display column of 1-based `col`.

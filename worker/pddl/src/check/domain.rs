@@ -46,7 +46,8 @@ impl Checker<'_> {
             }
             if f.name.is("total-cost") {
                 self.uses(Requirement::ActionCosts, f.name.span, "`(total-cost)`");
-            } else {
+            } else if !self.declared.has(Requirement::ActionCosts) {
+                // With `:action-costs`, static functions may give costs (as in IPC domains).
                 self.uses(Requirement::NumericFluents, f.name.span, "a numeric function");
             }
         }

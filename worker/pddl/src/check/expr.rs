@@ -18,7 +18,7 @@ impl Checker<'_> {
                 self.check_term(b);
             }
             ConditionKind::Not(inner) => {
-                if !matches!(inner.kind, ConditionKind::Equal(..)) {
+                if !matches!(inner.kind, ConditionKind::Equal(..) | ConditionKind::Error) {
                     self.uses(
                         Requirement::NegativePreconditions,
                         c.span,
@@ -315,7 +315,12 @@ impl Checker<'_> {
                     }
                     return Some(types);
                 }
-                let names: Vec<String> = self.scope.iter().map(|(k, _, _)| k.to_string()).collect();
+                let mut names: Vec<String> = Vec::new();
+                for (k, _, _) in &self.scope {
+                    if !names.iter().any(|n| n == k.as_str()) {
+                        names.push(k.to_string());
+                    }
+                }
                 let hint = did_you_mean(&n.text, names.iter().map(String::as_str))
                     .map(|h| h.replacen('`', "`?", 1));
                 let file = self.file;

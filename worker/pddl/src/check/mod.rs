@@ -83,6 +83,8 @@ pub(crate) struct Checker<'a> {
     pub(crate) used_vars: Vec<SmolStr>,
     /// Requirements already reported as undeclared (one warning each).
     pub(crate) reported_reqs: Vec<Requirement>,
+    /// Undeclared type references already reported (`?a ?b - t` shares one).
+    pub(crate) reported_types: Vec<(FileRole, u32)>,
 }
 
 impl<'a> Checker<'a> {
@@ -106,6 +108,7 @@ impl<'a> Checker<'a> {
             scope: Vec::new(),
             used_vars: Vec::new(),
             reported_reqs: Vec::new(),
+            reported_types: Vec::new(),
         };
         c.build_tables();
         c
@@ -227,6 +230,11 @@ impl<'a> Checker<'a> {
     }
 
     pub(crate) fn undeclared_type(&mut self, n: &Name) {
+        let key = (self.file, n.span.start);
+        if self.reported_types.contains(&key) {
+            return;
+        }
+        self.reported_types.push(key);
         let hint = crate::suggest::did_you_mean(&n.text, self.types.names());
         let declared: Vec<String> = self.types.names().map(str::to_string).collect();
         let listing = format!("declared types: {}", declared.join(" "));

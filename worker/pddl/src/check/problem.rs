@@ -82,7 +82,7 @@ impl Checker<'_> {
                 InitEntry::Assign(f, value, span) => {
                     if f.pred.is("total-cost") {
                         self.uses(Requirement::ActionCosts, *span, "`(total-cost)`");
-                    } else {
+                    } else if !self.declared.has(Requirement::ActionCosts) {
                         self.uses(Requirement::NumericFluents, *span, "a numeric fluent");
                     }
                     if let (NumExpr::Number(v, vspan), true) = (value, f.pred.is("total-cost"))

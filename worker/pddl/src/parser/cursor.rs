@@ -58,6 +58,8 @@ struct Open {
     span: Span,
     /// The token after `(`, if a word (for messages like "`(and` opened at 3:5").
     head: Option<Span>,
+    /// For `(:action NAME`-like lists, the word after the keyword.
+    name: Option<Span>,
 }
 
 pub(crate) struct Parser<'s> {
@@ -331,7 +333,13 @@ impl<'s> Parser<'s> {
             Some(w) if w.kind == TokenKind::Word => Some(w.span),
             _ => None,
         };
-        self.stack.push(Open { frame, span: t.span, head });
+        let name = match (head, self.peek_at(1)) {
+            (Some(h), Some(n)) if n.kind == TokenKind::Word && self.text_of(h).starts_with(':') => {
+                Some(n.span)
+            }
+            _ => None,
+        };
+        self.stack.push(Open { frame, span: t.span, head, name });
         Some(t.span)
     }
 
@@ -369,9 +377,12 @@ impl<'s> Parser<'s> {
 
     fn describe(&self, open: &Open) -> String {
         let at = self.lines().line_col(open.span.start);
-        match open.head {
-            Some(h) => format!("`({}` opened at {at}", self.text_of(h)),
-            None => format!("`(` opened at {at}"),
+        match (open.head, open.name) {
+            (Some(h), Some(n)) => {
+                format!("`({} {}` opened at {at}", self.text_of(h), self.text_of(n))
+            }
+            (Some(h), None) => format!("`({}` opened at {at}", self.text_of(h)),
+            _ => format!("`(` opened at {at}"),
         }
     }
 
@@ -414,7 +425,13 @@ impl<'s> Parser<'s> {
             self.recovering_at = Some(self.pos);
             let next = self.here();
             let what = if self.at_open() {
-                format!("`({}`", self.peek_head().unwrap_or(""))
+                let head = self.peek_head().unwrap_or("");
+                match self.peek_at(2) {
+                    Some(n) if n.kind == TokenKind::Word && head.starts_with(':') => {
+                        format!("`({head} {}`", self.text_of(n.span))
+                    }
+                    _ => format!("`({head}`"),
+                }
             } else {
                 format!("`{}`", self.text_of(next))
             };
@@ -434,7 +451,7 @@ impl<'s> Parser<'s> {
 
     /// Reopens a frame (recovery: more of a list that a stray `)` closed early).
     pub(crate) fn reopen(&mut self, frame: Frame, span: Span) {
-        self.stack.push(Open { frame, span, head: None });
+        self.stack.push(Open { frame, span, head: None, name: None });
     }
 
     /// Skips one item: a word, or a whole list.
@@ -449,6 +466,14 @@ impl<'s> Parser<'s> {
             self.close();
         } else {
             self.bump();
+        }
+    }
+
+    /// Skips every item up to the end of the current list without a diagnostic (one was
+    /// already given).
+    pub(crate) fn skip_rest_quiet(&mut self) {
+        while !self.at_end() {
+            self.skip_item();
         }
     }
 

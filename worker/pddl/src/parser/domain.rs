@@ -159,6 +159,10 @@ impl<'s> Parser<'s> {
             return;
         }
         self.skip_item();
+        // Take the whole run of stray text up to the next `(define` as one diagnostic.
+        while !self.at_eof() && !self.at_define() {
+            self.skip_item();
+        }
         let end = self.prev_span();
         let text = abbreviate(self.text_of(start.to(end)));
         let message = if seen_any {
@@ -167,6 +171,11 @@ impl<'s> Parser<'s> {
             format!("expected `(define ...` for {}, found `{text}`", expected_what(want))
         };
         self.error(DiagnosticKind::TrailingText, start.to(end), message);
+    }
+
+    /// Whether a `(define` starts here.
+    fn at_define(&self) -> bool {
+        self.at_open() && self.peek_head().is_some_and(|h| h.eq_ignore_ascii_case("define"))
     }
 
     /// Looks ahead in `(define (domain` / `(define (problem` without consuming.
@@ -277,7 +286,14 @@ impl<'s> Parser<'s> {
                 continue;
             }
             let head = self.peek_head().unwrap_or("");
-            let section = DOMAIN_SECTIONS.iter().copied().find(|s| s.eq_ignore_ascii_case(head));
+            let section =
+                match DOMAIN_SECTIONS.iter().copied().find(|s| s.eq_ignore_ascii_case(head)) {
+                    Some(s) => Some(s),
+                    None => match self.unknown_section(head, "domain", DOMAIN_SECTIONS) {
+                        Some(s) => Some(s),
+                        None => continue,
+                    },
+                };
             match section {
                 Some(":action") => {
                     let action = self.action();
@@ -303,7 +319,7 @@ impl<'s> Parser<'s> {
                     }
                     self.domain_section(s, &mut d);
                 }
-                None => self.unknown_section(head, "domain", DOMAIN_SECTIONS),
+                None => {}
             }
             last_action_close = None;
         }
@@ -356,8 +372,17 @@ impl<'s> Parser<'s> {
         self.error(DiagnosticKind::UnexpectedToken, span, message);
     }
 
-    pub(crate) fn unknown_section(&mut self, head: &str, kind: &str, known: &[&str]) {
+    /// Reports a `(:section` that `kind` does not have. A close misspelling of a known section
+    /// is read as that section (returned) so its contents are not lost; anything else is
+    /// skipped.
+    pub(crate) fn unknown_section(
+        &mut self,
+        head: &str,
+        kind: &str,
+        known: &[&'static str],
+    ) -> Option<&'static str> {
         let span = self.peek_at(1).map_or(self.here(), |t| t.span);
+        let typo_of = crate::suggest::closest(head, known.iter().copied());
         let other_kind = match kind {
             "domain" => [":objects", ":init", ":goal", ":metric", ":domain"].as_slice(),
             _ => [":predicates", ":action", ":types", ":constants", ":functions", ":derived"]
@@ -393,6 +418,15 @@ impl<'s> Parser<'s> {
                 self.loc(self.here()),
                 format!("expected a section like `({})`, found {found}", known[0]),
             )
+        } else if let (Some(section), true) = (typo_of, head.starts_with(':')) {
+            let d = Diagnostic::error(
+                DiagnosticKind::UnknownSection,
+                self.loc(span),
+                format!("unknown section `({head}` in a {kind}; read as `({section}`"),
+            )
+            .with_hint(format!("did you mean `{section}`?"));
+            self.push(d);
+            return Some(section);
         } else {
             Diagnostic::error(
                 DiagnosticKind::UnknownSection,
@@ -404,6 +438,7 @@ impl<'s> Parser<'s> {
         };
         self.push(d);
         self.skip_item();
+        None
     }
 
     fn domain_section(&mut self, section: &str, d: &mut Domain) {
@@ -581,7 +616,21 @@ impl<'s> Parser<'s> {
             self.bump();
             let lower = super::cursor::Lower::new(kw);
             let dup = |seen: &mut bool| std::mem::replace(seen, true);
-            match lower.as_str() {
+            let mut keyword = lower.as_str();
+            if !super::cursor::ACTION_KEYWORDS.contains(&keyword)
+                && let Some(k) =
+                    crate::suggest::closest(kw, super::cursor::ACTION_KEYWORDS.iter().copied())
+            {
+                let d = Diagnostic::error(
+                    DiagnosticKind::UnknownKeyword,
+                    self.loc(kw_span),
+                    format!("unknown keyword `{kw}` in `(:action {}`; read as `{k}`", action.name),
+                )
+                .with_hint(format!("did you mean `{k}`?"));
+                self.push(d);
+                keyword = k;
+            }
+            match keyword {
                 ":parameters" => {
                     if dup(&mut seen_params) {
                         self.error(

@@ -91,7 +91,8 @@ impl<'s> Parser<'s> {
             )
             .with_hint(format!("write `?{text}`"));
             self.push(d);
-            return None;
+            // Read it as the variable it was meant to be, so its uses do not cascade.
+            return Some(Name::from_source(text, span));
         }
         if let Some(problem) = name_problem(text) {
             self.error(
@@ -241,7 +242,7 @@ impl<'s> Parser<'s> {
                     span,
                     format!("expected {what}, found `({head}`: only a single atom can stand here"),
                 );
-                self.skip_rest("");
+                self.skip_rest_quiet();
                 self.close();
                 return None;
             }
@@ -324,7 +325,7 @@ impl<'s> Parser<'s> {
                     head_span,
                     format!("`({head}` is an effect, not a condition"),
                 );
-                self.skip_rest("");
+                self.skip_rest_quiet();
                 ConditionKind::Error
             }
             _ => {
@@ -623,7 +624,7 @@ impl<'s> Parser<'s> {
                 )
                 .with_hint("conditional effects are written `(when CONDITION EFFECT)`");
                 self.push(d);
-                self.skip_rest("");
+                self.skip_rest_quiet();
                 EffectKind::Error
             }
             _ => {
@@ -638,7 +639,7 @@ impl<'s> Parser<'s> {
                     )
                     .with_hint_opt(did_you_mean(head, EFFECT_HEADS.iter().copied()));
                     self.push(d);
-                    self.skip_rest("");
+                    self.skip_rest_quiet();
                     EffectKind::Error
                 } else {
                     let kind = match self.atom_rest(open) {

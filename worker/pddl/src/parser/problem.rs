@@ -32,12 +32,14 @@ impl<'s> Parser<'s> {
                 continue;
             }
             let head = self.peek_head().unwrap_or("");
-            let Some(section) =
-                PROBLEM_SECTIONS.iter().copied().find(|s| s.eq_ignore_ascii_case(head))
-            else {
-                self.unknown_section(head, "problem", PROBLEM_SECTIONS);
-                continue;
-            };
+            let section =
+                match PROBLEM_SECTIONS.iter().copied().find(|s| s.eq_ignore_ascii_case(head)) {
+                    Some(s) => s,
+                    None => match self.unknown_section(head, "problem", PROBLEM_SECTIONS) {
+                        Some(s) => s,
+                        None => continue,
+                    },
+                };
             let head_span = self.peek_at(1).map_or(self.here(), |t| t.span);
             if seen.contains(&section) {
                 self.error(
@@ -205,7 +207,7 @@ impl<'s> Parser<'s> {
                             "`({head}` cannot stand in `(:init`: list the true facts one by one"
                         ),
                     );
-                    self.skip_rest("");
+                    self.skip_rest_quiet();
                     let end = self.close();
                     p.init.push(InitEntry::Error(open.to(end)));
                 }
@@ -220,7 +222,7 @@ impl<'s> Parser<'s> {
                         span,
                         "timed initial literals `(at TIME fact)` are not supported",
                     );
-                    self.skip_rest("");
+                    self.skip_rest_quiet();
                     let end = self.close();
                     p.init.push(InitEntry::Error(open.to(end)));
                 }

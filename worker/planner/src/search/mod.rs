@@ -163,6 +163,10 @@ pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control
     if let Outcome::Plan { ops, cost } = &mut result.outcome {
         ops.retain(|&o| !task.ops[o as usize].artificial);
         *cost = ops.iter().map(|&o| u64::from(task.ops[o as usize].cost)).sum::<u64>();
+        if ops.is_empty() {
+            // Only artificial steps: a disjunct of the goal held initially.
+            result.outcome = Outcome::Trivial;
+        }
     }
     result
 }

@@ -1,0 +1,5 @@
+(define (domain costly)
+  (:requirements :action-costs)
+  (:predicates (done))
+  (:functions (total-cost) - number)
+  (:action work :parameters () :precondition (and) :effect (and (done) (increase (total-cost) 12x))))

@@ -1,0 +1,5 @@
+(define (problem blocks-4)
+  (:domain blocks)
+  (:objects a b c d)
+  (:init (handempty) (ontable a) (ontable b) (on c a) (clear c) (clear b) (ontable d) (clear d))
+  (:goal (and (on a b) (on b c) (on c d))))

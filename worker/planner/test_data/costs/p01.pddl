@@ -1,0 +1,11 @@
+; The direct road a-d costs 10; the detour a-b-c-d costs 6 in three steps.
+(define (problem roads-1)
+  (:domain roads)
+  (:objects a b c d - city t - truck)
+  (:init (at t a) (= (total-cost) 0)
+         (road a d) (= (length a d) 10)
+         (road a b) (= (length a b) 2)
+         (road b c) (= (length b c) 2)
+         (road c d) (= (length c d) 2))
+  (:goal (at t d))
+  (:metric minimize (total-cost)))

@@ -1,0 +1,5 @@
+(define (problem switches-1)
+  (:domain switches)
+  (:objects s1 s2 s3)
+  (:init (on s1) (locked s2))
+  (:goal (and (not (on s1)) (or (on s2) (on s3)))))

@@ -1,0 +1,5 @@
+(define (problem carry-1)
+  (:domain carry)
+  (:objects b1 - box c1 - crate here there - place)
+  (:init (at b1 here) (at c1 here) (empty))
+  (:goal (and (at b1 there) (at c1 there))))
