@@ -76,6 +76,11 @@ impl Analysis {
 /// Semantic checks run on whatever could be parsed, so a syntax error in one action does not
 /// hide an undeclared predicate in another.
 pub fn analyze(input: Input<'_>) -> Analysis {
+    // The same file given as domain and problem holds both.
+    let input = match input.problem {
+        Some(p) if p == input.domain => Input { problem: None, ..input },
+        _ => input,
+    };
     let mut diagnostics = Vec::new();
     let mut parsed = parse_pddl(input.domain, FileRole::Domain);
     diagnostics.append(&mut parsed.diagnostics);

@@ -232,7 +232,7 @@ fn section(out: &mut String, head: &str, items: Vec<Doc>, one_per_line: bool) {
 pub fn print_domain(d: &Domain) -> String {
     let mut out = format!("(define (domain {})\n", d.name);
     if !d.requirements.is_empty() {
-        let items = d.requirements.iter().map(|r| Doc::text(format!(":{r}"))).collect();
+        let items = d.requirements.iter().map(|r| Doc::text(format!(":{}", r.key()))).collect();
         section(&mut out, ":requirements", items, false);
     }
     if !d.types.is_empty() {
@@ -300,7 +300,7 @@ pub fn print_domain(d: &Domain) -> String {
 pub fn print_problem(p: &Problem) -> String {
     let mut out = format!("(define (problem {})\n  (:domain {})\n", p.name, p.domain);
     if !p.requirements.is_empty() {
-        let items = p.requirements.iter().map(|r| Doc::text(format!(":{r}"))).collect();
+        let items = p.requirements.iter().map(|r| Doc::text(format!(":{}", r.key()))).collect();
         section(&mut out, ":requirements", items, false);
     }
     if !p.objects.is_empty() {

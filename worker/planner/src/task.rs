@@ -90,12 +90,15 @@ impl Task {
     /// An operator's name as plans show it: `(pick-up a)`.
     pub fn op_name(&self, op: OpId) -> String {
         let o = &self.ops[op as usize];
+        if o.artificial {
+            return "(reach-goal)".to_string();
+        }
         let mut s = String::with_capacity(32);
         s.push('(');
-        s.push_str(&self.actions[o.action as usize]);
+        s.push_str(self.actions.get(o.action as usize).map_or("?", String::as_str));
         for &a in &o.args {
             s.push(' ');
-            s.push_str(&self.objects[a as usize]);
+            s.push_str(self.objects.get(a as usize).map_or("?", String::as_str));
         }
         s.push(')');
         s

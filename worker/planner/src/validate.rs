@@ -415,16 +415,53 @@ impl World {
                 } else {
                     let vs: Vec<String> = vars.iter().map(|v| format!("?{}", v.name)).collect();
                     let what = if want { "satisfies" } else { "violates" };
+                    let shown = self.substitute(body, env);
                     out.push(format!(
                         "no binding of {} {what} {}",
                         vs.join(" "),
-                        pddl::printer::print_condition(body)
+                        pddl::printer::print_condition(&shown)
                     ));
                 }
             }
             ConditionKind::Compare(..) => out.push("a numeric comparison (not supported)".into()),
             ConditionKind::Error => out.push("an unreadable condition".into()),
         }
+    }
+
+    /// `c` with the variables bound in `env` replaced by their objects (for messages).
+    fn substitute(&self, c: &Condition, env: &Env) -> Condition {
+        let term = |t: &Term| match t {
+            Term::Var(n) => match env.iter().rev().find(|(k, _)| *k == n.key()) {
+                Some((_, o)) => {
+                    Term::Const(pddl::Name::new(self.objects[*o as usize].as_str(), n.span))
+                }
+                None => t.clone(),
+            },
+            Term::Const(_) => t.clone(),
+        };
+        let atom = |a: &Atom| Atom {
+            pred: a.pred.clone(),
+            args: a.args.iter().map(term).collect(),
+            span: a.span,
+        };
+        let kind = match &c.kind {
+            ConditionKind::Atom(a) => ConditionKind::Atom(atom(a)),
+            ConditionKind::Equal(a, b) => ConditionKind::Equal(term(a), term(b)),
+            ConditionKind::Not(i) => ConditionKind::Not(Box::new(self.substitute(i, env))),
+            ConditionKind::And(ps) => {
+                ConditionKind::And(ps.iter().map(|p| self.substitute(p, env)).collect())
+            }
+            ConditionKind::Or(ps) => {
+                ConditionKind::Or(ps.iter().map(|p| self.substitute(p, env)).collect())
+            }
+            ConditionKind::Imply(a, b) => ConditionKind::Imply(
+                Box::new(self.substitute(a, env)),
+                Box::new(self.substitute(b, env)),
+            ),
+            // Quantified variables shadow: leave nested quantifiers as written.
+            other => other.clone(),
+        };
+        Condition { kind, span: c.span }
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -73,6 +73,10 @@ pub fn astar_with(
             let ops = extract_plan(&parents, id);
             return SearchResult { outcome: Outcome::Plan { ops, cost: g[idu] }, stats };
         }
+        if budget.max_expansions.is_some_and(|m| stats.expanded >= m) {
+            stats.registered = registry.len() as u64;
+            return SearchResult { outcome: Outcome::Limit(LimitKind::Nodes), stats };
+        }
         if stats.expanded % CHECK_EVERY == 0 {
             let extra = (g.len() * 25 + open.len() * 32) as u64;
             if let Some(limit) = check(&budget, control, &stats, &registry, extra) {

@@ -95,8 +95,9 @@ pub fn lazy_search(
         }
         // Take the next successor that is new (or reached more cheaply, for weighted A*).
         loop {
-            if stats.expanded % CHECK_EVERY == 0 || stats.evaluated % CHECK_EVERY == 0 {
-                let over = config.max_evaluations.is_some_and(|m| stats.evaluated >= m);
+            let over = config.max_evaluations.is_some_and(|m| stats.evaluated >= m)
+                || budget.max_expansions.is_some_and(|m| stats.expanded >= m);
+            if over || stats.evaluated % CHECK_EVERY == 1 {
                 let limit = if over {
                     Some(LimitKind::Nodes)
                 } else {

@@ -1,0 +1,25 @@
+(define (domain robot)
+  (:requirements :strips :typing)
+  (:types room item - object)
+  (:predicates (at-robot ?r - room) (at ?i - item ?r - room)
+               (holding ?i - item) (handempty) (connected ?a ?b - room))
+  (:action move
+    :parameters (?from ?to - room)
+    :precondition (and (at-robot ?from) (connected ?from ?to))
+    :effect (and (at-robot ?to) (not (at-robot ?from))))
+  (:action pick
+    :parameters (?i - item ?r - room)
+    :precondition (and (at-robot ?r) (at ?i ?r) (handempty))
+    :effect (and (holding ?i) (not (at ?i ?r)) (not (handempty))))
+  (:action drop
+    :parameters (?i - item ?r - room)
+    :precondition (and (at-robot ?r) (holding ?i))
+    :effect (and (at ?i ?r) (handempty) (not (holding ?i)))))
+
+(define (problem fetch)
+  (:domain robot)
+  (:objects kitchen hall lab - room cup - item)
+  (:init (at-robot hall) (at cup kitchen) (handempty)
+         (connected hall kitchen) (connected kitchen hall)
+         (connected hall lab) (connected lab hall))
+  (:goal (and (at cup lab))))

@@ -1,0 +1,165 @@
+//! The planner on the project's fixtures: satisficing plans are valid, optimal plans are as
+//! cheap as an independent uniform-cost search finds, special outcomes are recognised, and
+//! search is deterministic and stoppable.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+
+mod common;
+
+use common::{optimal_cost, plan_text, read, task, validate};
+use planner::search::{Budget, LimitKind, Mode, Outcome, Unlimited, Unsolvable, search};
+
+const SOLVABLE: &[(&str, &str)] = &[
+    ("blocks", "p04"),
+    ("blocks", "p08"),
+    ("gripper", "p04"),
+    ("adl", "p01"),
+    ("costs", "p01"),
+    ("either", "p01"),
+    ("disjunctive", "p01"),
+];
+
+#[test]
+fn satisficing_plans_are_valid() {
+    for &(dir, prob) in SOLVABLE {
+        let (d, p) = read(dir, prob);
+        let (a, t) = task(&d, &p);
+        for mode in [Mode::Satisficing, Mode::SatisficingFirst] {
+            let r = search(&t, mode, Budget::default(), &mut Unlimited);
+            let Outcome::Plan { ops, cost } = &r.outcome else {
+                panic!("{dir}/{prob}: {:?}", r.outcome)
+            };
+            let v = validate(&a, &d, &p, &plan_text(&t, ops));
+            assert!(v.valid, "{dir}/{prob} {mode:?}: {:?}", v.failure);
+            assert_eq!(
+                v.cost as u64, *cost,
+                "{dir}/{prob}: validator and planner disagree on the cost"
+            );
+        }
+    }
+}
+
+#[test]
+fn optimal_plans_are_optimal() {
+    for &(dir, prob) in SOLVABLE {
+        let (d, p) = read(dir, prob);
+        let (a, t) = task(&d, &p);
+        let r = search(&t, Mode::Optimal, Budget::default(), &mut Unlimited);
+        let Outcome::Plan { ops, cost } = &r.outcome else {
+            panic!("{dir}/{prob}: {:?}", r.outcome)
+        };
+        assert_eq!(Some(*cost), optimal_cost(&t), "{dir}/{prob}");
+        assert!(validate(&a, &d, &p, &plan_text(&t, ops)).valid, "{dir}/{prob}");
+        // The heuristic is admissible at the start.
+        assert!(r.stats.initial_h.unwrap() <= *cost, "{dir}/{prob}");
+    }
+}
+
+#[test]
+fn action_costs_pick_the_cheap_detour() {
+    let (d, p) = read("costs", "p01");
+    let (_, t) = task(&d, &p);
+    let r = search(&t, Mode::Optimal, Budget::default(), &mut Unlimited);
+    let Outcome::Plan { ops, cost } = r.outcome else { panic!() };
+    assert_eq!(cost, 6);
+    assert_eq!(ops.len(), 3);
+    assert!(t.uses_costs);
+}
+
+#[test]
+fn goal_true_initially_is_trivial() {
+    let (d, p) = read("disjunctive", "trivial");
+    let (_, t) = task(&d, &p);
+    for mode in [Mode::Satisficing, Mode::Optimal] {
+        assert_eq!(search(&t, mode, Budget::default(), &mut Unlimited).outcome, Outcome::Trivial);
+    }
+}
+
+#[test]
+fn unsolvable_tasks_say_why() {
+    let (d, p) = read("unsolvable", "relaxed");
+    let (_, t) = task(&d, &p);
+    for mode in [Mode::Satisficing, Mode::Optimal] {
+        let r = search(&t, mode, Budget::default(), &mut Unlimited);
+        assert_eq!(
+            r.outcome,
+            Outcome::Unsolvable(Unsolvable::RelaxedUnreachable {
+                facts: vec!["(at vault)".into()]
+            })
+        );
+    }
+    let (d, p) = read("unsolvable", "exhausted");
+    let (_, t) = task(&d, &p);
+    for mode in [Mode::Satisficing, Mode::Optimal] {
+        let r = search(&t, mode, Budget::default(), &mut Unlimited);
+        assert_eq!(r.outcome, Outcome::Unsolvable(Unsolvable::Exhausted), "{mode:?}");
+    }
+}
+
+#[test]
+fn search_is_deterministic() {
+    for &(dir, prob) in SOLVABLE {
+        let (d, p) = read(dir, prob);
+        let (_, t1) = task(&d, &p);
+        let (_, t2) = task(&d, &p);
+        for mode in [Mode::Satisficing, Mode::Optimal] {
+            let a = search(&t1, mode, Budget::default(), &mut Unlimited);
+            let b = search(&t2, mode, Budget::default(), &mut Unlimited);
+            assert_eq!(a.outcome, b.outcome, "{dir}/{prob} {mode:?}");
+            assert_eq!(a.stats, b.stats, "{dir}/{prob} {mode:?}");
+        }
+    }
+}
+
+#[test]
+fn budgets_and_cancellation_stop_the_search() {
+    let (d, p) = read("blocks", "p08");
+    let (_, t) = task(&d, &p);
+    let tiny = Budget { max_expansions: Some(3), ..Budget::default() };
+    for mode in [Mode::Optimal, Mode::SatisficingFirst] {
+        let r = search(&t, mode, tiny, &mut Unlimited);
+        assert_eq!(r.outcome, Outcome::Limit(LimitKind::Nodes), "{mode:?}");
+        assert!(r.stats.expanded <= 3);
+    }
+    let mut cancel = || Some(LimitKind::Cancelled);
+    for mode in [Mode::Optimal, Mode::Satisficing] {
+        let r = search(&t, mode, Budget::default(), &mut cancel);
+        assert_eq!(r.outcome, Outcome::Limit(LimitKind::Cancelled), "{mode:?}");
+    }
+    let no_memory = Budget { max_memory_bytes: Some(1), ..Budget::default() };
+    assert_eq!(
+        search(&t, Mode::Optimal, no_memory, &mut Unlimited).outcome,
+        Outcome::Limit(LimitKind::Memory)
+    );
+}
+
+#[test]
+fn derived_predicates_are_rejected_clearly() {
+    let d = "(define (domain d) (:requirements :derived-predicates) (:predicates (p) (q))
+             (:derived (q) (p)) (:action a :parameters () :effect (p)))";
+    let p = "(define (problem x) (:domain d) (:init) (:goal (q)))";
+    let a = pddl::analyze(pddl::Input { domain: d, problem: Some(p), plan: None });
+    assert!(!a.has_errors());
+    let err = planner::ground(&a.domain, a.problem.as_ref().unwrap()).unwrap_err();
+    assert!(err.to_string().contains("derived predicates"), "{err}");
+}
+
+#[test]
+fn lm_cut_is_admissible_on_every_reachable_state() {
+    for &(dir, prob) in &[("blocks", "p04"), ("gripper", "p04"), ("adl", "p01"), ("costs", "p01")] {
+        let (d, p) = read(dir, prob);
+        let (_, t) = task(&d, &p);
+        let mut h = planner::heuristics::lm_cut::LmCut::new(&t);
+        for s in common::reachable_states(&t, 300) {
+            let mut sub = t.clone();
+            sub.init =
+                (0..t.n_facts() as u32).filter(|&f| planner::search::state::holds(&s, f)).collect();
+            let opt = optimal_cost(&sub);
+            match (h.evaluate(&s), opt) {
+                (Some(v), Some(o)) => assert!(v <= o, "{dir}/{prob}: h = {v} > h* = {o}"),
+                (None, Some(o)) => panic!("{dir}/{prob}: dead end claimed, but h* = {o}"),
+                _ => {}
+            }
+        }
+    }
+}
