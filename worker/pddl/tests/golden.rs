@@ -3,6 +3,7 @@
 //! the rendered diagnostics of each must equal the sibling `.txt`. Run with
 //! `UPDATE_EXPECT=1` to rewrite the expectations after a deliberate change.
 
+#![cfg(not(target_arch = "wasm32"))] // Native tests (files, proptest); see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use std::collections::BTreeSet;

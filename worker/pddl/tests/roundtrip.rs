@@ -1,6 +1,7 @@
 //! The canonical printer round-trips: `parse(print(ast)) == ast` for generated trees (a
 //! property test) and for the project's fixtures, and printing is idempotent.
 
+#![cfg(not(target_arch = "wasm32"))] // Native tests (files, proptest); see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use pddl::ast::*;

@@ -4,6 +4,7 @@
 //! cancellation come from the caller through [`search::Control`].
 
 pub mod ground;
+pub mod report;
 pub mod task;
 
 pub use ground::{GroundError, ground};

@@ -3,6 +3,7 @@
 //! exactly when they are executable in the ground task and reach its goal. The two are
 //! independent implementations of PDDL's semantics, so this checks both.
 
+#![cfg(not(target_arch = "wasm32"))] // Native tests (files, proptest); see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 mod common;

@@ -2,6 +2,7 @@
 //! added or dropped) go through parse, check, ground, search and validation; nothing may
 //! panic, and every plan found must validate. Runs a fixed number of cases in CI.
 
+#![cfg(not(target_arch = "wasm32"))] // Native tests (files, proptest); see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 mod common;

@@ -2,6 +2,7 @@
 //! cheap as an independent uniform-cost search finds, special outcomes are recognised, and
 //! search is deterministic and stoppable.
 
+#![cfg(not(target_arch = "wasm32"))] // Native tests (files, proptest); see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 mod common;

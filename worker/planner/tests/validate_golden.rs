@@ -2,6 +2,7 @@
 //! problem) with its `.plan` renders the diagnostics in `.txt` (`UPDATE_EXPECT=1` rewrites);
 //! names ending in `_valid` must validate, all others must not.
 
+#![cfg(not(target_arch = "wasm32"))] // Native tests (files, proptest); see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use std::path::Path;

@@ -1,0 +1,123 @@
+//! The pddl-art engine for the browser (and Node): entry points that take texts and return
+//! JSON, compiled to WebAssembly with wasm-bindgen. The same JSON as `pddl-art --json`.
+//!
+//! **API boundary.** No I/O and no clock: time limits are the caller's, through the
+//! expansion budget (a Web Worker is stopped from outside by terminating it).
+
+use pddl::Input;
+use planner::report::PlanReport;
+use planner::search::{Budget, Mode, Unlimited};
+use wasm_bindgen::prelude::wasm_bindgen;
+
+/// The engine's version.
+#[wasm_bindgen]
+pub fn version() -> String {
+    env!("CARGO_PKG_VERSION").to_string()
+}
+
+/// Parses and checks a domain (which may hold the problem too) and an optional problem.
+/// Returns `{"ok", "errors", "warnings", "diagnostics"}` as JSON.
+#[wasm_bindgen]
+pub fn check(domain: &str, problem: Option<String>) -> String {
+    let a = pddl::analyze(Input { domain, problem: problem.as_deref(), plan: None });
+    check_json(&a).to_string()
+}
+
+fn check_json(a: &pddl::Analysis) -> serde_json::Value {
+    let errors = a.diagnostics.iter().filter(|d| d.is_error()).count();
+    serde_json::json!({
+        "ok": errors == 0,
+        "errors": errors,
+        "warnings": a.diagnostics.len() - errors,
+        "diagnostics": a.diagnostics,
+    })
+}
+
+/// Renders the diagnostics of [`check`] as text (GNU `FILE:LINE:COL:` lines with carets).
+#[wasm_bindgen]
+pub fn check_text(domain: &str, problem: Option<String>) -> String {
+    let a = pddl::analyze(Input { domain, problem: problem.as_deref(), plan: None });
+    let sources = pddl::Sources {
+        domain: Some(pddl::SourceFile { name: "domain.pddl", text: domain }),
+        problem: problem.as_deref().map(|text| pddl::SourceFile { name: "problem.pddl", text }),
+        plan: None,
+    };
+    pddl::render_all(&a.diagnostics, &sources)
+}
+
+/// Plans: returns the `pddl-art plan --json` object (without timings). On input errors,
+/// `{"status": "error", "diagnostics": [...]}`. `max_expansions` bounds the effort
+/// (0 for no bound).
+#[wasm_bindgen]
+pub fn plan(domain: &str, problem: &str, optimal: bool, max_expansions: f64) -> String {
+    plan_value(domain, problem, optimal, max_expansions).to_string()
+}
+
+fn plan_value(
+    domain: &str,
+    problem: &str,
+    optimal: bool,
+    max_expansions: f64,
+) -> serde_json::Value {
+    let a = pddl::analyze(Input { domain, problem: Some(problem), plan: None });
+    let Some(p) = a.problem.as_ref().filter(|_| !a.has_errors()) else {
+        let mut v = check_json(&a);
+        v["status"] = serde_json::json!("error");
+        return v;
+    };
+    let task = match planner::ground(&a.domain, p) {
+        Ok(t) => t,
+        Err(e) => {
+            return serde_json::json!({
+                "status": "error",
+                "diagnostics": [e.to_diagnostic(domain, problem)],
+            });
+        }
+    };
+    let budget = Budget {
+        max_expansions: (max_expansions >= 1.0).then_some(max_expansions as u64),
+        ..Budget::default()
+    };
+    let mode = if optimal { Mode::Optimal } else { Mode::Satisficing };
+    let result = planner::search::search(&task, mode, budget, &mut Unlimited);
+    serde_json::to_value(PlanReport::new(&task, &result, optimal)).unwrap_or_default()
+}
+
+/// Validates a plan: returns `{"valid", "steps_applied", "cost", "failure", "diagnostics"}`.
+#[wasm_bindgen]
+pub fn validate(domain: &str, problem: &str, plan: &str) -> String {
+    let a = pddl::analyze(Input { domain, problem: Some(problem), plan: None });
+    let parsed = pddl::parse_plan(plan);
+    let Some(p) = a.problem.as_ref().filter(|_| !a.has_errors() && !parsed.has_errors()) else {
+        let mut diags = a.diagnostics.clone();
+        diags.extend(parsed.diagnostics);
+        return serde_json::json!({ "valid": false, "error": "the input has errors", "diagnostics": diags }).to_string();
+    };
+    let texts = pddl::Texts { domain, problem, plan };
+    let v = planner::validate::validate(&a.domain, p, &parsed.value, texts);
+    serde_json::to_string(&v).unwrap_or_default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DOMAIN: &str = "(define (domain d) (:predicates (p) (q))
+        (:action a :parameters () :precondition (p) :effect (q)))";
+
+    #[test]
+    fn entry_points_speak_json() {
+        let v: serde_json::Value =
+            serde_json::from_str(&check("(define (domain d) (:action a :effect (r)))", None))
+                .unwrap_or_default();
+        assert_eq!(v["ok"], false);
+        let prob = "(define (problem x) (:domain d) (:init (p)) (:goal (q)))";
+        let v: serde_json::Value =
+            serde_json::from_str(&plan(DOMAIN, prob, true, 0.0)).unwrap_or_default();
+        assert_eq!(v["status"], "plan");
+        assert_eq!(v["plan"][0], "(a)");
+        let v: serde_json::Value =
+            serde_json::from_str(&validate(DOMAIN, prob, "(a)\n")).unwrap_or_default();
+        assert_eq!(v["valid"], true);
+    }
+}
