@@ -111,6 +111,8 @@ pub fn run(args: BenchArgs) -> u8 {
     );
     outln!("|---|---|---|---|---|---|---|---|---|---|---|");
     let mut rows = Vec::new();
+    // (plans compared with VAL, agreements, invalid ones among them)
+    let mut agreement = (0usize, 0usize, 0usize);
     for (i, (_, domain, problem)) in instances.iter().enumerate() {
         let name = problem.strip_prefix(base).unwrap_or(problem).display().to_string();
         let mut ours = Vec::new();
@@ -134,12 +136,35 @@ pub fn run(args: BenchArgs) -> u8 {
             Some(plan) => Some(check_plan(domain, problem, plan, args.val.as_deref(), &tmp)),
             None => None,
         };
+        // With VAL at hand, also compare verdicts on broken variants of the plans found.
+        if let Some(val) = args.val.as_deref() {
+            let plans = o.plan.iter().chain(f.as_ref().and_then(|f| f.plan.as_ref()));
+            for plan in plans {
+                for variant in variants(plan) {
+                    let (ours, theirs) = check_plan(domain, problem, &variant, Some(val), &tmp);
+                    agreement.0 += 1;
+                    agreement.1 += usize::from(Some(ours) == theirs);
+                    agreement.2 += usize::from(!ours);
+                    if Some(ours) != theirs {
+                        errln!("validator disagrees with VAL on {name}:\n{variant}");
+                    }
+                }
+            }
+        }
         let row = Row { name, ours: o, fd: f, valid };
         outln!("{}", row.markdown());
         rows.push(row);
     }
     let _ = std::fs::remove_dir_all(&tmp);
     summary(&rows, args.optimal);
+    if agreement.0 > 0 {
+        outln!(
+            "validator vs VAL: same verdict on {}/{} plans ({} of them invalid: steps dropped, swapped or cut)",
+            agreement.1,
+            agreement.0,
+            agreement.2
+        );
+    }
     if let Some(path) = &args.csv {
         let mut csv = String::from(
             "instance,solved,length,wall_s,search_s,valid,fd_solved,fd_length,fd_wall_s,fd_search_s\n",
@@ -347,6 +372,32 @@ fn check_plan(
             .unwrap_or(false)
     });
     (ours, val_verdict)
+}
+
+/// The plan itself and broken variants of it: one step dropped (at several places), two
+/// neighbouring steps swapped, the second half cut off.
+fn variants(plan: &str) -> Vec<String> {
+    let steps: Vec<&str> = plan.lines().map(str::trim).filter(|l| l.starts_with('(')).collect();
+    let n = steps.len();
+    let join = |s: &[&str]| s.iter().map(|l| format!("{l}\n")).collect::<String>();
+    let mut out = vec![join(&steps)];
+    if n == 0 {
+        return out;
+    }
+    let mut drops: Vec<usize> = vec![0, n / 3, n / 2, (2 * n) / 3, n - 1];
+    drops.dedup();
+    for k in drops {
+        let mut v = steps.clone();
+        v.remove(k);
+        out.push(join(&v));
+    }
+    if n >= 2 {
+        let mut v = steps.clone();
+        v.swap(n / 2 - 1, n / 2);
+        out.push(join(&v));
+        out.push(join(&steps[..n / 2]));
+    }
+    out
 }
 
 fn median(mut xs: Vec<f64>) -> Option<f64> {

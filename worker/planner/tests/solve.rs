@@ -164,3 +164,47 @@ fn lm_cut_is_admissible_on_every_reachable_state() {
         }
     }
 }
+
+#[test]
+fn stubborn_sets_keep_an_optimal_successor() {
+    use planner::search::state::{apply, holds, is_goal};
+    let mut pruned_any = false;
+    for &(dir, prob) in &[
+        ("blocks", "p04"),
+        ("gripper", "p04"),
+        ("costs", "p01"),
+        ("either", "p01"),
+        ("disjunctive", "p01"),
+    ] {
+        let (d, p) = read(dir, prob);
+        let (_, t) = task(&d, &p);
+        let h_star = |s: &[u64]| {
+            let mut sub = t.clone();
+            sub.init = (0..t.n_facts() as u32).filter(|&f| holds(s, f)).collect();
+            optimal_cost(&sub)
+        };
+        let succ = planner::search::successors::SuccessorGenerator::new(&t);
+        let mut stubborn = planner::search::stubborn::StubbornSets::new(&t);
+        for s in common::reachable_states(&t, 120) {
+            let Some(hs) = h_star(&s) else { continue };
+            if is_goal(&t, &s) {
+                continue;
+            }
+            let mut ops = Vec::new();
+            succ.applicable(&t, &s, &mut ops);
+            let all = ops.len();
+            stubborn.prune(&t, &s, &mut ops);
+            pruned_any |= ops.len() < all;
+            let mut next = Vec::new();
+            let best = ops
+                .iter()
+                .filter_map(|&o| {
+                    apply(&t.ops[o as usize], &s, &mut next);
+                    h_star(&next).map(|h| h + u64::from(t.ops[o as usize].cost))
+                })
+                .min();
+            assert_eq!(best, Some(hs), "{dir}/{prob}: pruning lost every optimal successor");
+        }
+    }
+    assert!(pruned_any, "stubborn sets never pruned anything");
+}

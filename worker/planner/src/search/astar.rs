@@ -33,6 +33,7 @@ pub fn astar_with(
 ) -> SearchResult {
     let mut stats = SearchStats::default();
     let succ_gen = SuccessorGenerator::new(task);
+    let mut stubborn = super::stubborn::StubbornSets::new(task);
     let mut registry = StateRegistry::new(words_for(task.n_facts()));
     let mut parents: Vec<(u32, OpId)> = Vec::new();
     let mut g: Vec<u64> = Vec::new();
@@ -86,6 +87,7 @@ pub fn astar_with(
         }
         stats.expanded += 1;
         succ_gen.applicable(task, &state, &mut applicable);
+        stubborn.prune(task, &state, &mut applicable);
         let gu = g[idu];
         for &op in &applicable {
             stats.generated += 1;
