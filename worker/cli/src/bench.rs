@@ -495,20 +495,28 @@ fn bench_parse(folder: &Path) -> u8 {
     // The problems, concatenated into one text of many `(define (problem ...))` forms.
     let all = problems.join("\n");
     let mut rounds = 0usize;
-    let start = Instant::now();
     let mut defs = 0usize;
-    while start.elapsed().as_secs_f64() < 2.0 || rounds < 3 {
+    let mut parse_secs = 0.0;
+    let mut drop_secs = 0.0;
+    let wall = Instant::now();
+    while wall.elapsed().as_secs_f64() < 2.0 || rounds < 3 {
+        let t = Instant::now();
         let parsed = pddl::parse_pddl_all(&all, pddl::FileRole::Problem);
+        parse_secs += t.elapsed().as_secs_f64();
         defs = parsed.value.len();
+        let t = Instant::now();
+        drop(parsed);
+        drop_secs += t.elapsed().as_secs_f64();
         rounds += 1;
     }
-    let secs = start.elapsed().as_secs_f64();
-    let mb_s = (all.len() * rounds) as f64 / secs / 1e6;
+    let mb = (all.len() * rounds) as f64 / 1e6;
     outln!(
-        "parse: {} problem files ({} definitions), {:.1} MB concatenated, {rounds} rounds in {secs:.2} s: {mb_s:.0} MB/s",
+        "parse: {} problem files ({} definitions), {:.1} MB concatenated, {rounds} rounds: {:.0} MB/s parsing, {:.0} MB/s parsing and freeing the trees",
         problems.len(),
         defs,
-        all.len() as f64 / 1e6
+        all.len() as f64 / 1e6,
+        mb / parse_secs,
+        mb / (parse_secs + drop_secs)
     );
     let start = Instant::now();
     let mut n_checked = 0;

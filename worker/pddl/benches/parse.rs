@@ -45,6 +45,9 @@ fn bench(c: &mut Criterion) {
     group.sample_size(20);
     group.bench_function("tokenize", |b| b.iter(|| pddl::lexer::tokenize(&text).len()));
     group.bench_function("parse_problems", |b| {
+        b.iter_with_large_drop(|| pddl::parse_pddl_all(&text, pddl::FileRole::Problem))
+    });
+    group.bench_function("parse_and_drop_problems", |b| {
         b.iter(|| pddl::parse_pddl_all(&text, pddl::FileRole::Problem).value.len())
     });
     group.finish();

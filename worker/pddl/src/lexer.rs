@@ -50,9 +50,12 @@ pub struct Lexer<'s> {
 }
 
 impl<'s> Lexer<'s> {
-    /// A lexer at the start of `text`.
+    /// A lexer at the start of `text`. Texts of 4 GiB and more are cut there (spans are
+    /// 32-bit; the parser reports such a text).
     pub fn new(text: &'s str) -> Lexer<'s> {
-        Lexer { bytes: text.as_bytes(), pos: 0 }
+        let bytes = text.as_bytes();
+        let bytes = &bytes[..bytes.len().min(u32::MAX as usize)];
+        Lexer { bytes, pos: 0 }
     }
 
     /// Appends up to `max` further tokens to `out`; returns how many (0 at the end).
@@ -65,12 +68,12 @@ impl<'s> Lexer<'s> {
             match CLASS[bytes[i] as usize] {
                 1 => i += 1,
                 2 => {
-                    out.push(Token { kind: TokenKind::Open, span: Span::new(i, i + 1) });
+                    out.push(Token { kind: TokenKind::Open, span: Span::from_u32(i as u32, i as u32 + 1) });
                     count += 1;
                     i += 1;
                 }
                 3 => {
-                    out.push(Token { kind: TokenKind::Close, span: Span::new(i, i + 1) });
+                    out.push(Token { kind: TokenKind::Close, span: Span::from_u32(i as u32, i as u32 + 1) });
                     count += 1;
                     i += 1;
                 }
@@ -85,7 +88,7 @@ impl<'s> Lexer<'s> {
                     while i < n && CLASS[bytes[i] as usize] == 0 {
                         i += 1;
                     }
-                    out.push(Token { kind: TokenKind::Word, span: Span::new(start, i) });
+                    out.push(Token { kind: TokenKind::Word, span: Span::from_u32(start as u32, i as u32) });
                     count += 1;
                 }
             }

@@ -33,6 +33,13 @@ impl Span {
         Span { start: clamp_u32(start), end: clamp_u32(end.max(start)) }
     }
 
+    /// A span from offsets already known to fit in `u32` (the lexer's texts are checked
+    /// once up front).
+    #[inline]
+    pub(crate) fn from_u32(start: u32, end: u32) -> Span {
+        Span { start, end }
+    }
+
     /// The empty span at `offset`.
     pub fn at(offset: usize) -> Span {
         Span::new(offset, offset)
