@@ -68,12 +68,18 @@ impl<'s> Lexer<'s> {
             match CLASS[bytes[i] as usize] {
                 1 => i += 1,
                 2 => {
-                    out.push(Token { kind: TokenKind::Open, span: Span::from_u32(i as u32, i as u32 + 1) });
+                    out.push(Token {
+                        kind: TokenKind::Open,
+                        span: Span::from_u32(i as u32, i as u32 + 1),
+                    });
                     count += 1;
                     i += 1;
                 }
                 3 => {
-                    out.push(Token { kind: TokenKind::Close, span: Span::from_u32(i as u32, i as u32 + 1) });
+                    out.push(Token {
+                        kind: TokenKind::Close,
+                        span: Span::from_u32(i as u32, i as u32 + 1),
+                    });
                     count += 1;
                     i += 1;
                 }
@@ -88,7 +94,10 @@ impl<'s> Lexer<'s> {
                     while i < n && CLASS[bytes[i] as usize] == 0 {
                         i += 1;
                     }
-                    out.push(Token { kind: TokenKind::Word, span: Span::from_u32(start as u32, i as u32) });
+                    out.push(Token {
+                        kind: TokenKind::Word,
+                        span: Span::from_u32(start as u32, i as u32),
+                    });
                     count += 1;
                 }
             }

@@ -200,21 +200,19 @@ impl<'s> Parser<'s> {
         }
     }
 
-    /// Reads ahead, without consuming, an atom's plain body: a predicate name and names or
-    /// variables up to a `)`, in one pass over the tokens. Returns the predicate, the terms
-    /// and how many tokens they span, or `None` if the body is anything else.
-    pub(crate) fn scan_plain_atom(&mut self) -> Option<(Name, Box<[crate::ast::Term]>, usize)> {
-        use crate::ast::Term;
-        // First pass: count the words up to `)`, bailing out on anything unusual.
+    /// Looks ahead, without consuming, at an atom's body starting `offset` tokens after the
+    /// cursor: how many plain words (a predicate, then names or variables) come before a
+    /// `)`, or `None` if anything else does.
+    pub(crate) fn plain_atom_len(&mut self, offset: usize) -> Option<usize> {
         let mut n = 0;
         loop {
-            let abs = self.pos + n;
+            let abs = self.pos + offset + n;
             if abs >= self.base + self.toks.len() {
                 self.ensure(abs);
             }
             let t = self.tok(abs)?;
             match t.kind {
-                TokenKind::Close => break,
+                TokenKind::Close => return (n > 0).then_some(n),
                 TokenKind::Open => return None,
                 TokenKind::Word => {
                     let w = &self.text.as_bytes()[t.span.range()];
@@ -225,11 +223,22 @@ impl<'s> Parser<'s> {
                 }
             }
         }
-        if n == 0 {
-            return None;
-        }
-        // Second pass: build the atom with exactly sized arguments.
-        let start = self.pos - self.base;
+    }
+
+    /// The text of the word `offset` tokens after the cursor (lexed already).
+    pub(crate) fn word_at(&self, offset: usize) -> &'s str {
+        self.tok(self.pos + offset).map_or("", |t| self.text_of(t.span))
+    }
+
+    /// Builds the atom whose `n` plain words start `offset` tokens after the cursor (checked
+    /// by [`Parser::plain_atom_len`]), without consuming them.
+    pub(crate) fn build_plain_atom(
+        &self,
+        offset: usize,
+        n: usize,
+    ) -> (Name, Box<[crate::ast::Term]>) {
+        use crate::ast::Term;
+        let start = self.pos + offset - self.base;
         let toks = &self.toks[start..start + n];
         let pred = Name::from_source(&self.text[toks[0].span.range()], toks[0].span);
         let args: Box<[Term]> = toks[1..]
@@ -245,7 +254,7 @@ impl<'s> Parser<'s> {
                 }
             })
             .collect();
-        Some((pred, args, n))
+        (pred, args)
     }
 
     /// Consumes `n` tokens.

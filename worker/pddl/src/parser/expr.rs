@@ -207,7 +207,8 @@ impl<'s> Parser<'s> {
     /// The fast path for the common atom: a predicate and plain terms, then `)`. Returns
     /// `None` (consuming nothing) for anything else, which the general path then reads.
     fn plain_atom(&mut self, open: Span) -> Option<Atom> {
-        let (pred, args, n) = self.scan_plain_atom()?;
+        let n = self.plain_atom_len(0)?;
+        let (pred, args) = self.build_plain_atom(0, n);
         self.skip_tokens(n);
         let end = self.close();
         Some(Atom { pred, args, span: open.to(end) })

@@ -123,6 +123,10 @@ impl<'s> Parser<'s> {
 
     fn init(&mut self, p: &mut Problem) {
         while !self.at_end() {
+            if let Some(atom) = self.plain_fact() {
+                p.init.push(InitEntry::Atom(atom));
+                continue;
+            }
             let Some(open) = self.open(Frame::List) else {
                 let span = self.here();
                 let found = self.found();
@@ -240,6 +244,26 @@ impl<'s> Parser<'s> {
             Some(a) => InitEntry::Atom(a),
             None => InitEntry::Error(open.to(self.prev_span())),
         }
+    }
+
+    /// The fast path for the usual fact `(pred obj ...)`: read whole, without opening a
+    /// frame. Anything else (keywords, nested lists, errors) goes the general way.
+    fn plain_fact(&mut self) -> Option<crate::ast::Atom> {
+        if !self.at_open() {
+            return None;
+        }
+        let n = self.plain_atom_len(1)?;
+        let head = self.word_at(1);
+        let special = ["not", "=", "and", "or", "forall", "exists", "when", "at"];
+        if head.len() <= 6 && special.iter().any(|k| k.eq_ignore_ascii_case(head)) {
+            return None;
+        }
+        let (pred, args) = self.build_plain_atom(1, n);
+        let open = self.here();
+        self.skip_tokens(n + 1);
+        let close = self.here();
+        self.skip_tokens(1);
+        Some(crate::ast::Atom { pred, args, span: open.to(close) })
     }
 
     fn metric(&mut self, open: crate::span::Span) -> Option<Metric> {
