@@ -1,0 +1,132 @@
+//! Executing a plan in the simulator through Λ: each step is refined in the state the
+//! previous steps left and run on the physics; the result is the state trajectory with each
+//! step's sample range, the first physical failure (step, action, reason), and the success
+//! criteria's verdict.
+
+use rapier3d::math::Pose;
+use serde::{Deserialize, Serialize};
+
+use crate::motion::{Limits, Motion, Runner};
+use crate::refine::{Step, refine};
+use crate::sample::Sample;
+use crate::success::{Criteria, SuccessReport};
+use crate::world::{World, WorldError};
+
+/// Where a step's motion is in the trajectory.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StepRecord {
+    /// The step as written, `(action arg ...)`.
+    pub step: String,
+    /// The first sample of the step.
+    pub start: usize,
+    /// The last sample of the step.
+    pub end: usize,
+}
+
+/// Why execution stopped.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Failure {
+    /// The failing step, from 1.
+    pub step: usize,
+    /// The step as written.
+    pub action: String,
+    /// Why it is physically impossible now.
+    pub reason: String,
+}
+
+impl std::fmt::Display for Failure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "step {}, `{}`, cannot be executed: {}", self.step, self.action, self.reason)
+    }
+}
+
+/// The outcome of executing a plan.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Execution {
+    /// The state trajectory (30 Hz), starting with the initial state.
+    pub samples: Vec<Sample>,
+    /// The steps executed, with their sample ranges.
+    pub steps: Vec<StepRecord>,
+    /// The first step that could not be executed, if any.
+    pub failure: Option<Failure>,
+    /// The success criteria on the trajectory.
+    pub success: SuccessReport,
+}
+
+/// How motions are changed while executing (demonstration styles hook in here).
+pub trait MotionFilter {
+    /// The motions to run for step `index` (from 0), given Λ's and the tool pose the step
+    /// starts from.
+    fn filter(
+        &mut self,
+        index: usize,
+        step: &Step,
+        start: Pose,
+        motions: Vec<Motion>,
+    ) -> Vec<Motion>;
+    /// The speed limits for step `index`.
+    fn limits(&mut self, _index: usize) -> Limits {
+        Limits::default()
+    }
+}
+
+/// Λ's motions unchanged.
+pub struct Exact;
+
+impl MotionFilter for Exact {
+    fn filter(
+        &mut self,
+        _index: usize,
+        _step: &Step,
+        _start: Pose,
+        motions: Vec<Motion>,
+    ) -> Vec<Motion> {
+        motions
+    }
+}
+
+/// Executes `plan` from the scene's initial state.
+pub fn execute(
+    world: &mut World,
+    plan: &[Step],
+    criteria: &Criteria,
+) -> Result<Execution, WorldError> {
+    execute_with(world, plan, criteria, &mut Exact)
+}
+
+/// Executes `plan`, letting `filter` change motions and speeds.
+pub fn execute_with(
+    world: &mut World,
+    plan: &[Step],
+    criteria: &Criteria,
+    filter: &mut dyn MotionFilter,
+) -> Result<Execution, WorldError> {
+    let mut steps = Vec::new();
+    let mut failure = None;
+    let mut runner = Runner::new(world, Limits::default());
+    runner.settle(0.2);
+    for (k, step) in plan.iter().enumerate() {
+        let start = runner.samples.len() - 1;
+        let motions = match refine(runner.world, step) {
+            Ok(m) => m,
+            Err(reason) => {
+                failure = Some(Failure { step: k + 1, action: step.to_string(), reason });
+                break;
+            }
+        };
+        runner.limits = filter.limits(k);
+        let start_tcp = runner.world.tcp;
+        for m in filter.filter(k, step, start_tcp, motions) {
+            runner.run(&m)?;
+        }
+        runner.settle(0.1);
+        steps.push(StepRecord { step: step.to_string(), start, end: runner.samples.len() - 1 });
+    }
+    runner.settle(0.5);
+    let samples = std::mem::take(&mut runner.samples);
+    let scene = world.scene().clone();
+    let success = criteria
+        .evaluate(&scene, &samples)
+        .map_err(|e| WorldError::Scene { scene: scene.name.clone(), message: e.to_string() })?;
+    Ok(Execution { samples, steps, failure, success })
+}

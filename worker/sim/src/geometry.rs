@@ -1,0 +1,189 @@
+//! Poses as the scene files write them, and the rigid-motion helpers the simulator uses.
+//! Math goes through glam (scalar, libm-backed for determinism across targets).
+
+use rapier3d::math::{Pose, Rotation, Vector};
+use serde::{Deserialize, Serialize};
+
+use crate::scene::{PartSpec, ShapeSpec};
+
+/// A pose in a scene file: a position, and either roll-pitch-yaw (radians, applied as
+/// R = Rz(yaw) · Ry(pitch) · Rx(roll)) or a unit quaternion `x y z w`. No rotation means
+/// the identity.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PoseSpec {
+    /// Position, metres.
+    pub xyz_m: [f32; 3],
+    /// Roll, pitch, yaw in radians.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy_rad: Option<[f32; 3]>,
+    /// A unit quaternion `x y z w` (instead of `rpy_rad`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation_xyzw: Option<[f32; 4]>,
+}
+
+impl PoseSpec {
+    /// The rigid motion this spec describes.
+    pub fn to_pose(&self) -> Pose {
+        let rotation = match (self.rotation_xyzw, self.rpy_rad) {
+            (Some([x, y, z, w]), _) => Rotation::from_xyzw(x, y, z, w).normalize(),
+            (None, Some([r, p, y])) => from_rpy(r, p, y),
+            (None, None) => Rotation::IDENTITY,
+        };
+        Pose::from_parts(vec3(self.xyz_m), rotation)
+    }
+
+    /// A spec for `pose` (as a quaternion).
+    pub fn from_pose(pose: &Pose) -> PoseSpec {
+        let q = pose.rotation;
+        PoseSpec {
+            xyz_m: pose.translation.to_array(),
+            rpy_rad: None,
+            rotation_xyzw: Some([q.x, q.y, q.z, q.w]),
+        }
+    }
+}
+
+/// A vector from an array.
+pub fn vec3(a: [f32; 3]) -> Vector {
+    Vector::new(a[0], a[1], a[2])
+}
+
+/// R = Rz(yaw) · Ry(pitch) · Rx(roll).
+pub fn from_rpy(roll: f32, pitch: f32, yaw: f32) -> Rotation {
+    Rotation::from_axis_angle(Vector::Z, yaw)
+        * Rotation::from_axis_angle(Vector::Y, pitch)
+        * Rotation::from_axis_angle(Vector::X, roll)
+}
+
+/// The angle between two orientations, radians in `[0, π]`.
+pub fn angle_between(a: Rotation, b: Rotation) -> f32 {
+    let d = a.dot(b).abs().min(1.0);
+    2.0 * libm::acosf(d)
+}
+
+/// A pose moved `distance_m` back along its own z axis (the approach direction).
+pub fn backed_off(pose: &Pose, distance_m: f32) -> Pose {
+    let dir = pose.rotation * Vector::Z;
+    Pose::from_parts(pose.translation - dir * distance_m, pose.rotation)
+}
+
+/// The pose rotated by `angle_rad` about the axis through `point` along `axis` (unit).
+pub fn rotated_about(pose: &Pose, point: Vector, axis: Vector, angle_rad: f32) -> Pose {
+    let r = Rotation::from_axis_angle(axis, angle_rad);
+    Pose::from_parts(point + r * (pose.translation - point), r * pose.rotation)
+}
+
+/// Interpolates position linearly and rotation spherically.
+pub fn interpolate(a: &Pose, b: &Pose, t: f32) -> Pose {
+    let mut rb = b.rotation;
+    if a.rotation.dot(rb) < 0.0 {
+        rb = -rb;
+    }
+    Pose::from_parts(a.translation.lerp(b.translation, t), a.rotation.slerp(rb, t).normalize())
+}
+
+/// The half extents along the world axes of `shape` turned by `rotation` (its axis-aligned
+/// bounding box about its centre).
+pub fn rotated_half_extents(shape: &ShapeSpec, rotation: Rotation) -> Vector {
+    let cols = [rotation * Vector::X, rotation * Vector::Y, rotation * Vector::Z];
+    match *shape {
+        ShapeSpec::Box { half_extents_m: h } => {
+            cols[0].abs() * h[0] + cols[1].abs() * h[1] + cols[2].abs() * h[2]
+        }
+        ShapeSpec::Sphere { radius_m } => Vector::splat(radius_m),
+        ShapeSpec::Cylinder { radius_m, half_height_m } => {
+            let a = cols[2];
+            let side = |c: f32| radius_m * libm::sqrtf((1.0 - c * c).max(0.0));
+            a.abs() * half_height_m + Vector::new(side(a.x), side(a.y), side(a.z))
+        }
+        ShapeSpec::Capsule { radius_m, half_height_m } => {
+            cols[2].abs() * half_height_m + Vector::splat(radius_m)
+        }
+    }
+}
+
+/// The bounding box (min, max corners, relative to the body's origin) of `parts` when the
+/// body is turned by `rotation`.
+pub fn parts_bounds(parts: &[PartSpec], rotation: Rotation) -> (Vector, Vector) {
+    let mut lo = Vector::splat(f32::INFINITY);
+    let mut hi = Vector::splat(f32::NEG_INFINITY);
+    for part in parts {
+        let local = part.pose.to_pose();
+        let centre = rotation * local.translation;
+        let half = rotated_half_extents(&part.shape, rotation * local.rotation);
+        lo = lo.min(centre - half);
+        hi = hi.max(centre + half);
+    }
+    if parts.is_empty() { (Vector::ZERO, Vector::ZERO) } else { (lo, hi) }
+}
+
+/// A deterministic pseudo-random generator (SplitMix64), for seeded demonstration styles.
+#[derive(Clone, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Rng {
+        Rng(seed ^ 0x9e37_79b9_7f4a_7c15)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`.
+    pub fn unit(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// Uniform in `[lo, hi)`.
+    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rpy_matches_axis_rotations() {
+        let down = PoseSpec {
+            xyz_m: [0.0; 3],
+            rpy_rad: Some([std::f32::consts::PI, 0.0, 0.0]),
+            rotation_xyzw: None,
+        };
+        let z = down.to_pose().rotation * Vector::Z;
+        assert!((z - Vector::new(0.0, 0.0, -1.0)).length() < 1e-5);
+        let yaw = from_rpy(0.0, 0.0, std::f32::consts::FRAC_PI_2) * Vector::X;
+        assert!((yaw - Vector::Y).length() < 1e-5);
+    }
+
+    #[test]
+    fn interpolation_and_rotation_about_a_point() {
+        let a = Pose::from_translation(Vector::ZERO);
+        let b =
+            Pose::from_parts(Vector::new(1.0, 0.0, 0.0), Rotation::from_axis_angle(Vector::Z, 1.0));
+        let m = interpolate(&a, &b, 0.5);
+        assert!((m.translation.x - 0.5).abs() < 1e-6);
+        assert!((angle_between(m.rotation, a.rotation) - 0.5).abs() < 1e-4);
+        let p = Pose::from_translation(Vector::new(1.0, 0.0, 0.0));
+        let r = rotated_about(&p, Vector::ZERO, Vector::Z, std::f32::consts::FRAC_PI_2);
+        assert!((r.translation - Vector::Y).length() < 1e-5);
+    }
+
+    #[test]
+    fn rng_is_deterministic() {
+        let mut a = Rng::new(7);
+        let mut b = Rng::new(7);
+        for _ in 0..10 {
+            assert_eq!(a.next_u64(), b.next_u64());
+        }
+        assert!((0.0..1.0).contains(&Rng::new(1).unit()));
+    }
+}
