@@ -1,0 +1,172 @@
+//! Per-action alignment of an execution with a demonstration (the paper's equation (1)):
+//! for each executed step, the end-effector trajectory (pose and gripper) of the step,
+//! expressed in the frame of the step's object at its initial pose, is searched for in the
+//! demonstration, expressed the same way, by subsequence DTW. Steps are matched in plan
+//! order and each search starts where the previous match ended, so the segments are
+//! monotone (the demonstration does the actions in the plan's order).
+
+use serde::{Deserialize, Serialize};
+
+use dtw::{DtwError, Pose, Sample, Weights, relative_to, subsequence_dtw};
+use sim::scene::SceneSpec;
+use sim::{Execution, Step};
+
+use crate::format::{Demo, PoseRecord, TrajectoryPoint};
+
+/// Where one executed step matched in the demonstration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Segment {
+    /// The step, `(action arg ...)`.
+    pub step: String,
+    /// The object whose initial pose is the frame of the match (`None`: the world frame,
+    /// for steps on nothing the demo tracks, such as a door).
+    pub frame: Option<String>,
+    /// The step's samples in the execution (inclusive).
+    pub execution: [usize; 2],
+    /// The matched demonstration samples `[a, b]` (inclusive).
+    pub demo: [usize; 2],
+    /// The matched demonstration times, seconds.
+    pub demo_t_s: [f64; 2],
+    /// The DTW cost per query sample (metres-equivalent; lower is closer).
+    pub cost_per_sample: f64,
+}
+
+/// Why an alignment could not be computed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum AlignError {
+    /// The execution has no steps to align.
+    #[error("the execution has no executed steps to match")]
+    NoSteps,
+    /// The demonstration ran out before every step was matched.
+    #[error(
+        "step {step}, `{action}`: the demonstration ends before it (every earlier step used it up)"
+    )]
+    DemoExhausted {
+        /// The step, from 1.
+        step: usize,
+        /// The step as written.
+        action: String,
+    },
+    /// A step's sample range does not fit the execution.
+    #[error("step {step}, `{action}`: samples {start}..={end} are outside the execution")]
+    BadRange {
+        /// The step, from 1.
+        step: usize,
+        /// The step as written.
+        action: String,
+        /// Its first sample.
+        start: usize,
+        /// Its last sample.
+        end: usize,
+    },
+    /// The matcher rejected the input.
+    #[error("step {step}, `{action}`: {source}")]
+    Dtw {
+        /// The step, from 1.
+        step: usize,
+        /// The step as written.
+        action: String,
+        /// The matcher's reason.
+        source: DtwError,
+    },
+}
+
+/// Aligns every executed step of `execution` (run in `scene`) with `demo`.
+pub fn align(
+    demo: &Demo,
+    scene: &SceneSpec,
+    execution: &Execution,
+    weights: &Weights,
+) -> Result<Vec<Segment>, AlignError> {
+    if execution.steps.is_empty() {
+        return Err(AlignError::NoSteps);
+    }
+    let demo_world: Vec<Sample> = demo.trajectory.iter().map(demo_sample).collect();
+    let exec_world: Vec<Sample> = execution
+        .samples
+        .iter()
+        .map(|s| Sample {
+            position_m: [s.tcp[0], s.tcp[1], s.tcp[2]],
+            rotation_xyzw: [s.tcp[3], s.tcp[4], s.tcp[5], s.tcp[6]],
+            gripper: s.gripper,
+        })
+        .collect();
+    let mut from = 0;
+    let mut segments = Vec::with_capacity(execution.steps.len());
+    for (k, record) in execution.steps.iter().enumerate() {
+        let (step, action) = (k + 1, record.step.clone());
+        let frame = step_object(&record.step, demo, scene);
+        let (start, end) = (record.start, record.end);
+        if start > end || end >= exec_world.len() {
+            return Err(AlignError::BadRange { step, action, start, end });
+        }
+        if from >= demo_world.len() {
+            return Err(AlignError::DemoExhausted { step, action });
+        }
+        let (demo_frame, exec_frame) = match &frame {
+            Some((name, index)) => (
+                demo.trajectory
+                    .first()
+                    .and_then(|p| p.objects.get(name))
+                    .map_or(Pose::IDENTITY, pose_of),
+                execution.samples.first().and_then(|s| s.objects.get(*index)).map_or(
+                    Pose::IDENTITY,
+                    |p| Pose {
+                        translation_m: [p[0], p[1], p[2]],
+                        rotation_xyzw: [p[3], p[4], p[5], p[6]],
+                    },
+                ),
+            ),
+            None => (Pose::IDENTITY, Pose::IDENTITY),
+        };
+        let query = relative_to(&exec_frame, &exec_world[start..=end]);
+        let searched = relative_to(&demo_frame, &demo_world[from..]);
+        let m = subsequence_dtw(&searched, &query, weights).map_err(|source| AlignError::Dtw {
+            step,
+            action: action.clone(),
+            source,
+        })?;
+        let (a, b) = (from + m.start, from + m.end);
+        let t = |i: usize| demo.trajectory.get(i).map_or(0.0, |p| p.t_s);
+        segments.push(Segment {
+            step: action,
+            frame: frame.map(|(name, _)| name),
+            execution: [start, end],
+            demo: [a, b],
+            demo_t_s: [t(a), t(b)],
+            cost_per_sample: f64::from(m.cost) / query.len() as f64,
+        });
+        from = b;
+    }
+    Ok(segments)
+}
+
+/// The object a step acts on: its first argument that the demo tracks and the scene has,
+/// with its scene index.
+fn step_object(step: &str, demo: &Demo, scene: &SceneSpec) -> Option<(String, usize)> {
+    let step = Step::parse(step)?;
+    step.args.iter().find_map(|a| {
+        let tracked = demo.meta.tracked_objects.iter().any(|t| t == a);
+        scene.object_index(a).filter(|_| tracked).map(|i| (a.clone(), i))
+    })
+}
+
+fn pose_of(p: &PoseRecord) -> Pose {
+    Pose { translation_m: p.xyz_m.map(|x| x as f32), rotation_xyzw: p.xyzw.map(|x| x as f32) }
+}
+
+fn demo_sample(p: &TrajectoryPoint) -> Sample {
+    let pose = pose_of(&p.ee);
+    Sample {
+        position_m: pose.translation_m,
+        rotation_xyzw: pose.rotation_xyzw,
+        gripper: p.gripper as f32,
+    }
+}
+
+/// How far a matched segment is from the true one, in seconds: the larger of the start and
+/// end offsets.
+pub fn boundary_error_s(demo: &Demo, found: [usize; 2], truth: [usize; 2]) -> f64 {
+    let t = |i: usize| demo.trajectory.get(i).map_or(0.0, |p| p.t_s);
+    (t(found[0]) - t(truth[0])).abs().max((t(found[1]) - t(truth[1])).abs())
+}

@@ -1,0 +1,290 @@
+//! Recording a demonstration: the task's expert plan executed in the simulator with a
+//! seeded style, then turned into the demo format (trajectory with sensor noise,
+//! keyframes, the camera, the ground-truth step ranges); the caller renders the frames at
+//! the samples [`Draft::frame_samples`] lists and hands the PNGs back to [`Draft::finish`].
+
+use sim::geometry::Rng;
+use sim::sample::Pose7;
+use sim::scene::{CameraSpec, PlaceKind, SceneSpec};
+use sim::success::SuccessReport;
+use sim::{Failure, Sample, StepRecord, Task, World, execute_with};
+
+use crate::format::{
+    CameraInfo, Demo, Description, FORMAT, FRAMES_DIR, Frame, FramesInfo, Intrinsics, Meta,
+    PoseRecord, Source, StepSpan, TRAJECTORY_FILE, TaskInfo, TrajectoryPoint, Units, VERSION,
+};
+use crate::keyframes::keyframes;
+use crate::style::{Style, Styled};
+
+/// The trajectory's sampling rate, hertz (the simulator records at 30 Hz).
+pub const RATE_HZ: f64 = 30.0;
+
+/// A recorded run of the expert plan.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    /// The task's id.
+    pub task_id: String,
+    /// The style's seed.
+    pub seed: u64,
+    /// The style.
+    pub style: Style,
+    /// The simulator's states.
+    pub samples: Vec<Sample>,
+    /// The expert plan's steps and their sample ranges.
+    pub steps: Vec<StepRecord>,
+    /// The success criteria's verdict.
+    pub success: SuccessReport,
+}
+
+/// Why a demonstration could not be recorded.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RecordError {
+    /// The task's data is unusable.
+    #[error(transparent)]
+    Task(#[from] sim::task::TaskError),
+    /// The world could not be built.
+    #[error(transparent)]
+    World(#[from] sim::world::WorldError),
+    /// The styled expert plan failed (the style pushed it beyond what the world allows).
+    #[error("the styled expert plan of `{task}` (seed {seed}) failed: {failure}")]
+    Failed {
+        /// The task.
+        task: String,
+        /// The seed.
+        seed: u64,
+        /// The failure.
+        failure: Failure,
+    },
+    /// The styled expert plan ran but did not achieve the task.
+    #[error("the styled expert plan of `{task}` (seed {seed}) did not achieve the task: {unmet}")]
+    Unsuccessful {
+        /// The task.
+        task: String,
+        /// The seed.
+        seed: u64,
+        /// The unmet criteria.
+        unmet: String,
+    },
+    /// The frames handed back do not fit the draft.
+    #[error("frames: {0}")]
+    Frames(String),
+}
+
+/// Records the expert plan of `task` in `style` with `seed`.
+pub fn record(task: &Task, seed: u64, style: &Style) -> Result<Recording, RecordError> {
+    let mut world = World::new(&task.scene)?;
+    let steps = task.expert_steps()?;
+    let mut filter = Styled::new(style, &task.scene, seed);
+    let ex = execute_with(&mut world, &steps, &task.spec.success, &mut filter)?;
+    let id = task.spec.id.clone();
+    if let Some(failure) = ex.failure {
+        return Err(RecordError::Failed { task: id, seed, failure });
+    }
+    if !ex.success.success {
+        let unmet: Vec<&str> =
+            ex.success.checks.iter().filter(|c| !c.met).map(|c| c.criterion.as_str()).collect();
+        return Err(RecordError::Unsuccessful { task: id, seed, unmet: unmet.join("; ") });
+    }
+    Ok(Recording {
+        task_id: id,
+        seed,
+        style: style.clone(),
+        samples: ex.samples,
+        steps: ex.steps,
+        success: ex.success,
+    })
+}
+
+fn pose_record(p: &Pose7, noise: [f32; 3]) -> PoseRecord {
+    PoseRecord {
+        xyz_m: [f64::from(p[0] + noise[0]), f64::from(p[1] + noise[1]), f64::from(p[2] + noise[2])],
+        xyzw: unit([f64::from(p[3]), f64::from(p[4]), f64::from(p[5]), f64::from(p[6])]),
+    }
+}
+
+fn unit(q: [f64; 4]) -> [f64; 4] {
+    let n = libm::sqrt(q.iter().map(|x| x * x).sum::<f64>());
+    if n > 0.0 { q.map(|x| x / n) } else { [0.0, 0.0, 0.0, 1.0] }
+}
+
+/// The doors of a scene, by their container's name, in the world's door order.
+pub fn door_names(scene: &SceneSpec) -> Vec<String> {
+    scene
+        .places
+        .iter()
+        .filter(|p| matches!(p.kind, PlaceKind::Container { door: Some(_), .. }))
+        .map(|p| p.name.clone())
+        .collect()
+}
+
+/// The demo-format trajectory of a recording, with the style's sensor noise.
+pub fn trajectory(scene: &SceneSpec, rec: &Recording) -> Vec<TrajectoryPoint> {
+    let mut rng = Rng::new(rec.seed ^ 0x0005_e450_0000_0002);
+    let a = rec.style.sensor_noise_m;
+    let mut noise = move || {
+        if a > 0.0 { [rng.range(-a, a), rng.range(-a, a), rng.range(-a, a)] } else { [0.0; 3] }
+    };
+    let doors = door_names(scene);
+    rec.samples
+        .iter()
+        .enumerate()
+        .map(|(k, s)| TrajectoryPoint {
+            t_s: k as f64 / RATE_HZ,
+            ee: pose_record(&s.tcp, noise()),
+            gripper: f64::from(s.gripper),
+            objects: scene
+                .objects
+                .iter()
+                .zip(&s.objects)
+                .map(|(o, p)| (o.name.clone(), pose_record(p, noise())))
+                .collect(),
+            articulations: doors
+                .iter()
+                .zip(&s.doors)
+                .map(|(d, a)| (d.clone(), f64::from(*a)))
+                .collect(),
+            frame: None,
+        })
+        .collect()
+}
+
+/// The camera as a demo file states it: pinhole intrinsics from the field of view, and the
+/// OpenCV camera frame (x right, y down, z forward) in the world.
+pub fn camera_info(c: &CameraSpec) -> CameraInfo {
+    let (w, h) = (f64::from(c.width_px), f64::from(c.height_px));
+    let fy = h / 2.0 / libm::tan(f64::from(c.fov_y_rad) / 2.0);
+    let sub = |a: [f32; 3], b: [f32; 3]| {
+        [f64::from(a[0] - b[0]), f64::from(a[1] - b[1]), f64::from(a[2] - b[2])]
+    };
+    let norm = |v: [f64; 3]| {
+        let n = libm::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        if n > 0.0 { v.map(|x| x / n) } else { v }
+    };
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    };
+    let z = norm(sub(c.target_m, c.eye_m));
+    let x = norm(cross(z, [0.0, 0.0, 1.0]));
+    let y = cross(z, x);
+    CameraInfo {
+        width_px: c.width_px,
+        height_px: c.height_px,
+        intrinsics: Intrinsics { fx: fy, fy, cx: w / 2.0, cy: h / 2.0 },
+        world_from_camera: PoseRecord {
+            xyz_m: c.eye_m.map(f64::from),
+            xyzw: quaternion_from_columns(x, y, z),
+        },
+    }
+}
+
+/// The unit quaternion `x y z w` of the rotation whose matrix has columns `x`, `y`, `z`.
+pub fn quaternion_from_columns(x: [f64; 3], y: [f64; 3], z: [f64; 3]) -> [f64; 4] {
+    let (m00, m11, m22) = (x[0], y[1], z[2]);
+    let trace = m00 + m11 + m22;
+    let q = if trace > 0.0 {
+        let s = 2.0 * libm::sqrt(trace + 1.0);
+        [(y[2] - z[1]) / s, (z[0] - x[2]) / s, (x[1] - y[0]) / s, 0.25 * s]
+    } else if m00 > m11 && m00 > m22 {
+        let s = 2.0 * libm::sqrt(1.0 + m00 - m11 - m22);
+        [0.25 * s, (y[0] + x[1]) / s, (z[0] + x[2]) / s, (y[2] - z[1]) / s]
+    } else if m11 > m22 {
+        let s = 2.0 * libm::sqrt(1.0 + m11 - m00 - m22);
+        [(y[0] + x[1]) / s, 0.25 * s, (z[1] + y[2]) / s, (z[0] - x[2]) / s]
+    } else {
+        let s = 2.0 * libm::sqrt(1.0 + m22 - m00 - m11);
+        [(z[0] + x[2]) / s, (z[1] + y[2]) / s, 0.25 * s, (x[1] - y[0]) / s]
+    };
+    unit(q)
+}
+
+/// A demo waiting for its frames.
+#[derive(Clone, Debug)]
+pub struct Draft {
+    /// The metadata (frame count still 0).
+    pub meta: Meta,
+    /// The trajectory (frame indices not yet set).
+    pub trajectory: Vec<TrajectoryPoint>,
+    /// The samples to render a frame at, increasing: every `1 / fps` seconds and at every
+    /// keyframe.
+    pub frame_samples: Vec<usize>,
+}
+
+/// Prepares the demo of `rec` with frames at `fps` (and at keyframes).
+pub fn draft(task: &Task, rec: &Recording, fps: f64) -> Draft {
+    let scene = &task.scene;
+    let trajectory = trajectory(scene, rec);
+    let objects: Vec<String> =
+        task.spec.objects.iter().filter(|o| o.as_str() != "gripper").cloned().collect();
+    let keyframes = keyframes(&trajectory, &objects);
+    let every = if fps > 0.0 { (RATE_HZ / fps).round().max(1.0) as usize } else { usize::MAX };
+    let mut frame_samples: Vec<usize> = (0..trajectory.len()).filter(|k| k % every == 0).collect();
+    frame_samples.extend(keyframes.iter().map(|k| k.sample));
+    if let Some(last) = trajectory.len().checked_sub(1) {
+        frame_samples.push(last);
+    }
+    frame_samples.sort_unstable();
+    frame_samples.dedup();
+    let d = &task.spec.description;
+    let meta = Meta {
+        format: FORMAT.to_string(),
+        version: VERSION,
+        task: TaskInfo {
+            id: Some(task.spec.id.clone()),
+            scene: Some(scene.name.clone()),
+            description: Description::Parts {
+                summary: d.summary.clone(),
+                initial_state: d.initial_state.clone(),
+                objects: d.objects.clone(),
+                success: d.success.clone(),
+            },
+            actions: task.spec.actions.clone(),
+            objects: task.spec.objects.clone(),
+        },
+        tracked_objects: scene.objects.iter().map(|o| o.name.clone()).collect(),
+        articulations: door_names(scene),
+        units: Units::default(),
+        rate_hz: RATE_HZ,
+        camera: camera_info(&scene.camera),
+        trajectory: TRAJECTORY_FILE.to_string(),
+        frames: FramesInfo { dir: FRAMES_DIR.to_string(), count: 0 },
+        keyframes,
+        source: Source {
+            kind: "simulated".to_string(),
+            generator: Some(format!("pddl-art {}", env!("CARGO_PKG_VERSION"))),
+            seed: Some(rec.seed),
+            style: Some(rec.style.name.clone()),
+            steps: rec
+                .steps
+                .iter()
+                .map(|s| StepSpan { step: s.step.clone(), start: s.start, end: s.end })
+                .collect(),
+        },
+    };
+    Draft { meta, trajectory, frame_samples }
+}
+
+impl Draft {
+    /// The demo, with one PNG per entry of `frame_samples`, in order.
+    pub fn finish(self, pngs: Vec<Vec<u8>>) -> Result<Demo, RecordError> {
+        if pngs.len() != self.frame_samples.len() {
+            return Err(RecordError::Frames(format!(
+                "{} frames were rendered for {} frame samples",
+                pngs.len(),
+                self.frame_samples.len()
+            )));
+        }
+        let Draft { mut meta, mut trajectory, frame_samples } = self;
+        let mut frames = Vec::with_capacity(pngs.len());
+        for (index, (sample, png)) in frame_samples.into_iter().zip(pngs).enumerate() {
+            let Some(point) = trajectory.get_mut(sample) else {
+                return Err(RecordError::Frames(format!(
+                    "frame sample {sample} is past the trajectory"
+                )));
+            };
+            point.frame = Some(index);
+            frames.push(Frame { index, sample, png });
+        }
+        meta.frames.count = frames.len();
+        Ok(Demo { meta, trajectory, frames })
+    }
+}

@@ -1,0 +1,57 @@
+//! Per-action DTW: Λ's execution of each task's expert plan, matched step by step against a
+//! human-styled demonstration (other speeds, pauses, detours, approach offsets, jitter, sensor
+//! noise), finds every action's true demo segment: both boundaries within
+//! [`TOLERANCE_S`] of the recorded truth, on all six tasks and several seeds.
+
+#![cfg(not(target_arch = "wasm32"))] // Native tests; the matcher's wasm test is in dtw.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+
+use demo::align::{align, boundary_error_s};
+use demo::record::draft;
+use demo::{Style, record};
+use dtw::Weights;
+use sim::builtin_tasks;
+
+/// The largest offset allowed between a found boundary and the true one, seconds. A pause
+/// before a step (the human style pauses up to 1 s) looks the same whether it is counted as
+/// the end of the previous step or the start of this one, so a boundary may land on either
+/// side of it: the tolerance is the longest pause plus half a second.
+const TOLERANCE_S: f64 = 1.5;
+
+#[test]
+fn every_action_is_found_in_a_styled_demo() {
+    let mut report = Vec::new();
+    let mut errors = Vec::new();
+    for task in builtin_tasks().unwrap() {
+        let execution = task.execute(&task.expert_steps().unwrap()).unwrap();
+        for seed in 0..2 {
+            let rec = record(&task, seed, &Style::human()).unwrap();
+            let d = draft(&task, &rec, 1.0);
+            let frames = vec![Vec::new(); d.frame_samples.len()];
+            let demo = d.finish(frames).unwrap();
+            let segments = align(&demo, &task.scene, &execution, &Weights::default()).unwrap();
+            let truth = &demo.meta.source.steps;
+            assert_eq!(segments.len(), truth.len());
+            for (s, t) in segments.iter().zip(truth) {
+                assert_eq!(s.step, t.step);
+                let err = boundary_error_s(&demo, s.demo, [t.start, t.end]);
+                errors.push(err);
+                if err > TOLERANCE_S {
+                    report.push(format!(
+                        "{} seed {seed} {}: found {:?} ({:.2}..{:.2} s), truth [{}, {}], off by {err:.2} s",
+                        task.spec.id, s.step, s.demo, s.demo_t_s[0], s.demo_t_s[1], t.start, t.end
+                    ));
+                }
+            }
+        }
+    }
+    errors.sort_by(f64::total_cmp);
+    let (median, worst) = (errors[errors.len() / 2], errors[errors.len() - 1]);
+    eprintln!("{} segments: median boundary error {median:.3} s, worst {worst:.3} s", errors.len());
+    assert!(
+        report.is_empty(),
+        "worst {worst:.2} s; {} misses:\n{}",
+        report.len(),
+        report.join("\n")
+    );
+}
