@@ -40,8 +40,15 @@ pub const MAX_ABS_VALUE: f32 = 1e9;
 pub const MAX_WEIGHT: f32 = 1e9;
 
 /// Demo rows the first pass advances together as one wavefront (see the module
-/// documentation); 8 measured fastest with SSE2 (4 and 16 were slower).
+/// documentation); 8 measured fastest with SSE2 (4 and 16 were slower) natively, 16 with
+/// wasm SIMD128 (twice as fast as 8, and 32 was slower). Results do not depend on it.
+#[cfg(not(target_arch = "wasm32"))]
 pub const STRIP_ROWS: usize = 8;
+/// Demo rows the first pass advances together as one wavefront (see the module
+/// documentation); 8 measured fastest with SSE2 (4 and 16 were slower) natively, 16 with
+/// wasm SIMD128 (twice as fast as 8, and 32 was slower). Results do not depend on it.
+#[cfg(target_arch = "wasm32")]
+pub const STRIP_ROWS: usize = 16;
 
 /// Weights of the per-cell cost, which is in metres-equivalent units:
 ///
