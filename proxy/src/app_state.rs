@@ -1,0 +1,110 @@
+//! `AppState`: what every request handler shares (configuration, upstream client, limits).
+
+use std::net::SocketAddr;
+use std::sync::Arc;
+
+use axum::http::HeaderValue;
+use tokio::sync::Semaphore;
+
+use crate::config::Config;
+use crate::guard::rate_limiter::RateLimiter;
+use crate::redactor::Redactor;
+use crate::upstream::upstream_client::UpstreamClient;
+
+/// Why the state could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum StateError {
+    /// An allowed origin is not a valid `Origin` value (`scheme://host[:port]`).
+    #[error("allowed origin `{0}` is not of the form scheme://host[:port]")]
+    BadOrigin(String),
+    /// The HTTP client could not be built (TLS setup).
+    #[error("the upstream HTTP client could not be built")]
+    Http(#[source] reqwest::Error),
+}
+
+struct Inner {
+    config: Config,
+    upstream: UpstreamClient,
+    redactor: Redactor,
+    rate_limiter: RateLimiter,
+    permits: Arc<Semaphore>,
+    allowed_origins: Vec<HeaderValue>,
+}
+
+/// Shared state of the proxy's routes; cheap to clone.
+#[derive(Clone)]
+pub struct AppState {
+    inner: Arc<Inner>,
+}
+
+impl AppState {
+    /// State for `config`, accepting browser requests from `allowed_origins` only.
+    pub fn new(config: Config, allowed_origins: &[String]) -> Result<AppState, StateError> {
+        let allowed_origins = allowed_origins
+            .iter()
+            .map(|origin| {
+                let trimmed = origin.trim().trim_end_matches('/');
+                let valid = (trimmed.starts_with("http://") || trimmed.starts_with("https://"))
+                    && !trimmed
+                        .split_once("://")
+                        .is_some_and(|(_, rest)| rest.is_empty() || rest.contains('/'));
+                HeaderValue::from_str(trimmed)
+                    .ok()
+                    .filter(|_| valid)
+                    .ok_or_else(|| StateError::BadOrigin(origin.clone()))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let upstream = UpstreamClient::new(&config.limits).map_err(StateError::Http)?;
+        let limits = &config.limits;
+        Ok(AppState {
+            inner: Arc::new(Inner {
+                redactor: Redactor::new(config.secrets()),
+                rate_limiter: RateLimiter::new(limits.rate_burst, limits.rate_per_sec),
+                permits: Arc::new(Semaphore::new(limits.max_concurrent)),
+                upstream,
+                allowed_origins,
+                config,
+            }),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config {
+        &self.inner.config
+    }
+
+    /// The upstream HTTP client.
+    pub fn upstream(&self) -> &UpstreamClient {
+        &self.inner.upstream
+    }
+
+    /// The secret scrubber for outgoing text.
+    pub fn redactor(&self) -> &Redactor {
+        &self.inner.redactor
+    }
+
+    /// The per-client rate limiter.
+    pub fn rate_limiter(&self) -> &RateLimiter {
+        &self.inner.rate_limiter
+    }
+
+    /// Permits for upstream calls in flight.
+    pub fn permits(&self) -> &Arc<Semaphore> {
+        &self.inner.permits
+    }
+
+    /// Origins browsers may call from.
+    pub fn allowed_origins(&self) -> &[HeaderValue] {
+        &self.inner.allowed_origins
+    }
+}
+
+/// The default allowed origins for a proxy bound to `addr`: its own origin, and for loopback
+/// addresses the `localhost` spelling of it too.
+pub fn default_origins(addr: SocketAddr) -> Vec<String> {
+    let mut origins = vec![format!("http://{addr}")];
+    if addr.ip().is_loopback() {
+        origins.push(format!("http://localhost:{}", addr.port()));
+    }
+    origins
+}

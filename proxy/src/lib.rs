@@ -1,0 +1,62 @@
+//! The VLM proxy library: `app(state) -> Router`, holding the keys and speaking each provider's format.
+//!
+//! Clients (the app, the engine, the CLI) speak OpenAI Chat Completions to the proxy with
+//! `model` = `openai/<name>`, `anthropic/<name>`, `gemini/<name>` or a configured endpoint
+//! name; the proxy adds the key and translates to and from each provider's wire format.
+//!
+//! **Architecture invariant:** API keys exist only in this process. They are read from the
+//! environment into [`Secret`]s, put only into upstream request headers, and never into a
+//! response, an error, a log line or a header sent to a client (a [`Redactor`] scrubs all
+//! outgoing text as a last defence). The upstream host comes only from the configuration.
+
+pub mod app_state;
+pub mod config;
+pub mod guard;
+pub mod model_route;
+pub mod proxy_error;
+pub mod redactor;
+pub mod routes;
+pub mod secret;
+pub mod upstream;
+pub mod wire;
+
+use std::time::Duration;
+
+use axum::Router;
+use axum::extract::DefaultBodyLimit;
+use axum::http::{HeaderName, Method, header};
+use axum::middleware::from_fn_with_state;
+use axum::routing::{get, post};
+use tower_http::cors::{AllowOrigin, CorsLayer};
+
+pub use app_state::{AppState, default_origins};
+pub use config::{Config, ConfigError, Endpoint, EndpointKind, Limits};
+pub use proxy_error::{ProxyError, StreamFailure};
+pub use redactor::Redactor;
+pub use routes::chat_completions::{PROVIDER_FIELD, RETRIES_HEADER};
+pub use secret::Secret;
+
+/// The proxy's router: `POST /v1/chat/completions`, `GET /v1/models` (both behind the
+/// bearer token when one is set, and the per-client rate limit), `GET /healthz`; CORS and
+/// the origin check for all. Add routes with `Router::merge`.
+pub fn app(state: AppState) -> Router {
+    let limits = &state.config().limits;
+    let api = Router::new()
+        .route("/v1/chat/completions", post(routes::chat_completions::chat_completions))
+        .route("/v1/models", get(routes::models::models))
+        .layer(DefaultBodyLimit::max(limits.body_limit_bytes))
+        .route_layer(from_fn_with_state(state.clone(), guard::auth_guard))
+        .route_layer(from_fn_with_state(state.clone(), guard::rate_guard));
+    let cors = CorsLayer::new()
+        .allow_origin(AllowOrigin::list(state.allowed_origins().iter().cloned()))
+        .allow_methods([Method::GET, Method::POST])
+        .allow_headers([header::AUTHORIZATION, header::CONTENT_TYPE])
+        .expose_headers([header::RETRY_AFTER, HeaderName::from_static(RETRIES_HEADER)])
+        .max_age(Duration::from_secs(600));
+    Router::new()
+        .route("/healthz", get(routes::models::healthz))
+        .merge(api)
+        .layer(cors)
+        .layer(from_fn_with_state(state.clone(), guard::origin_guard))
+        .with_state(state)
+}

@@ -1,0 +1,83 @@
+//! `pddl-art-proxy`: the VLM proxy binary (reads keys from the environment, serves `app`).
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::net::SocketAddr;
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Parser;
+use pddl_art_proxy::{AppState, Config, app, default_origins, model_route::offered_models};
+use tracing_subscriber::filter::{LevelFilter, Targets};
+use tracing_subscriber::layer::SubscriberExt;
+use tracing_subscriber::util::SubscriberInitExt;
+
+/// Holds the VLM API keys and relays OpenAI-shaped chat requests to OpenAI, Anthropic,
+/// Gemini and OpenAI-compatible servers. Keys come from OPENAI_API_KEY, ANTHROPIC_API_KEY,
+/// GEMINI_API_KEY (and *_BASE_URL); PDDL_ART_PROXY_TOKEN sets a bearer token.
+#[derive(Parser)]
+#[command(name = "pddl-art-proxy", version)]
+struct Args {
+    /// Address to listen on (port 0 picks a free port; the bound address is printed).
+    #[arg(long, default_value = "127.0.0.1:8080")]
+    listen: SocketAddr,
+    /// TOML file with more endpoints (`[[endpoint]]` name, base_url, key_env, models) and
+    /// `[limits]`.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// A web origin allowed to call the proxy from a browser (repeatable; default: the
+    /// proxy's own origin).
+    #[arg(long = "allow-origin")]
+    allow_origin: Vec<String>,
+}
+
+#[tokio::main]
+async fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    let filter = std::env::var("RUST_LOG")
+        .ok()
+        .and_then(|v| v.parse::<Targets>().ok())
+        .unwrap_or_else(|| Targets::new().with_default(LevelFilter::INFO));
+    tracing_subscriber::registry()
+        .with(tracing_subscriber::fmt::layer().with_writer(std::io::stderr))
+        .with(filter)
+        .init();
+
+    let env: BTreeMap<String, String> = std::env::vars().collect();
+    let toml_text = match &args.config {
+        Some(path) => Some(
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let config = Config::from_sources(&env, toml_text.as_deref())?;
+    config.check_listen(args.listen)?;
+    for note in &config.notes {
+        tracing::info!("{note}");
+    }
+    let listener = tokio::net::TcpListener::bind(args.listen)
+        .await
+        .with_context(|| format!("binding {}", args.listen))?;
+    let addr = listener.local_addr()?;
+    let origins =
+        if args.allow_origin.is_empty() { default_origins(addr) } else { args.allow_origin };
+    let offered = offered_models(&config);
+    if offered.is_empty() {
+        tracing::warn!(
+            "no provider is configured: set OPENAI_API_KEY, ANTHROPIC_API_KEY, GEMINI_API_KEY or OPENAI_BASE_URL"
+        );
+    }
+    tracing::info!(offered = ?offered, origins = ?origins, token = config.token.is_some(), "starting");
+    let state = AppState::new(config, &origins)?;
+
+    let mut stdout = std::io::stdout();
+    writeln!(stdout, "pddl-art-proxy listening on http://{addr}")?;
+    stdout.flush()?;
+
+    axum::serve(listener, app(state).into_make_service_with_connect_info::<SocketAddr>())
+        .with_graceful_shutdown(async {
+            let _ = tokio::signal::ctrl_c().await;
+        })
+        .await?;
+    Ok(())
+}

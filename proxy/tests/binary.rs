@@ -1,0 +1,148 @@
+//! The `pddl-art-proxy` binary: port 0 and the printed address, keys from the environment,
+//! `--config`, and the refusal to listen beyond loopback without a bearer token.
+#![cfg(not(target_arch = "wasm32"))]
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+
+mod common;
+
+use std::io::{BufRead, BufReader};
+use std::process::{Child, Command, Stdio};
+
+use common::*;
+use serde_json::json;
+
+fn proxy(args: &[&str], env: &[(&str, String)]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_pddl-art-proxy"));
+    command.args(args).env_clear().env("RUST_LOG", "trace");
+    for (name, value) in env {
+        command.env(name, value);
+    }
+    command.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped());
+    command
+}
+
+/// Starts the proxy and reads the address it prints.
+async fn start(mut command: Command) -> (Child, String) {
+    let mut child = command.spawn().unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let line = tokio::task::spawn_blocking(move || {
+        let mut line = String::new();
+        BufReader::new(stdout).read_line(&mut line).unwrap();
+        line
+    })
+    .await
+    .unwrap();
+    let url = line
+        .trim()
+        .strip_prefix("pddl-art-proxy listening on ")
+        .unwrap_or_else(|| panic!("{line:?}"))
+        .to_owned();
+    (child, url)
+}
+
+/// Stops the proxy and returns what it logged.
+fn stop(mut child: Child) -> String {
+    child.kill().unwrap();
+    let output = child.wait_with_output().unwrap();
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn serves_on_port_zero_with_keys_from_the_environment() {
+    let upstream = FakeUpstream::start(vec![Reply::ok(json!({"model": "gpt-test", "choices": [
+        {"index": 0, "message": {"role": "assistant", "content": "hello"}, "finish_reason": "stop"}]}))])
+    .await;
+    let env = [
+        ("OPENAI_API_KEY", OPENAI_KEY.to_owned()),
+        ("OPENAI_BASE_URL", format!("{}/v1", upstream.url())),
+    ];
+    let (child, url) = start(proxy(&["--listen", "127.0.0.1:0"], &env)).await;
+    assert!(url.starts_with("http://127.0.0.1:") && !url.ends_with(":0"), "{url}");
+
+    let http = reqwest::Client::new();
+    let health: serde_json::Value =
+        http.get(format!("{url}/healthz")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(health, json!({"status": "ok"}));
+    let models: serde_json::Value =
+        http.get(format!("{url}/v1/models")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(models["data"][0]["id"], "openai/*");
+    let reply = http
+        .post(format!("{url}/v1/chat/completions"))
+        .json(&json!({"model": "openai/gpt-test", "messages": [{"role": "user", "content": "hi"}]}))
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(reply.status(), 200);
+    assert_eq!(reply.headers()["x-pddl-art-upstream-retries"], "0");
+    let reply: serde_json::Value = reply.json().await.unwrap();
+    assert_eq!(reply["choices"][0]["message"]["content"], "hello");
+    assert_eq!(
+        upstream.requests()[0].header("authorization"),
+        Some(format!("Bearer {OPENAI_KEY}").as_str())
+    );
+
+    let log = stop(child);
+    assert!(log.contains("chat completion"), "{log}");
+    assert!(!log.contains(OPENAI_KEY), "the key leaked into the log: {log}");
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn refuses_to_listen_beyond_loopback_without_a_token() {
+    let output = proxy(&["--listen", "0.0.0.0:0"], &[("OPENAI_API_KEY", OPENAI_KEY.to_owned())])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("PDDL_ART_PROXY_TOKEN"), "{stderr}");
+    assert!(!stderr.contains(OPENAI_KEY));
+
+    let env = [
+        ("OPENAI_API_KEY", OPENAI_KEY.to_owned()),
+        ("PDDL_ART_PROXY_TOKEN", "proxy-token-0123456789".to_owned()),
+    ];
+    let (child, url) = start(proxy(&["--listen", "0.0.0.0:0"], &env)).await;
+    let port = url.rsplit(':').next().unwrap();
+    let http = reqwest::Client::new();
+    let models = format!("http://127.0.0.1:{port}/v1/models");
+    assert_eq!(http.get(&models).send().await.unwrap().status(), 401);
+    let authorized = http.get(&models).bearer_auth("proxy-token-0123456789").send().await.unwrap();
+    assert_eq!(authorized.status(), 200);
+    stop(child);
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn reads_more_endpoints_from_a_config_file() {
+    let upstream =
+        FakeUpstream::start(vec![Reply::ok(json!({"model": "llava:13b", "choices": []}))]).await;
+    let dir = std::env::temp_dir().join(format!("pddl-art-proxy-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("proxy.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "[[endpoint]]\nname = \"ollama\"\nbase_url = \"{}/v1\"\nmodels = [\"llava:13b\"]\n",
+            upstream.url()
+        ),
+    )
+    .unwrap();
+    let (child, url) =
+        start(proxy(&["--listen", "127.0.0.1:0", "--config", path.to_str().unwrap()], &[])).await;
+    let http = reqwest::Client::new();
+    let models: serde_json::Value =
+        http.get(format!("{url}/v1/models")).send().await.unwrap().json().await.unwrap();
+    assert_eq!(
+        models["data"],
+        json!([{"id": "ollama/llava:13b", "object": "model", "created": 0, "owned_by": "ollama"}])
+    );
+    let reply = http
+        .post(format!("{url}/v1/chat/completions"))
+        .json(
+            &json!({"model": "ollama/llava:13b", "messages": [{"role": "user", "content": "hi"}]}),
+        )
+        .send()
+        .await
+        .unwrap();
+    assert_eq!(reply.status(), 200);
+    stop(child);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
