@@ -27,6 +27,18 @@ pub const LIMIT_NODES: u8 = 32;
 /// The search was cancelled.
 pub const LIMIT_CANCELLED: u8 = 33;
 
+/// The vision-language model could not be reached or gave an error.
+pub const VLM_ERROR: u8 = 40;
+
+/// A plan step cannot be executed in the simulator (the physical reason is printed).
+pub const STEP_FAILED: u8 = 50;
+/// The plan ran to the end but the task's success criteria are not met.
+pub const TASK_UNMET: u8 = 51;
+/// A demo has defects (each is printed with its file and JSON path), or cannot be matched.
+pub const DEMO_INVALID: u8 = 52;
+/// Frames cannot be rendered (no graphics adapter, or a GPU error).
+pub const RENDER_FAILED: u8 = 53;
+
 /// The table shown by `--help`.
 pub const TABLE: &str = "\
 Exit codes:
@@ -42,4 +54,9 @@ Exit codes:
   30  time limit reached
   31  memory limit reached
   32  expansion limit reached
-  33  cancelled";
+  33  cancelled
+  40  the vision-language model failed (unreachable, an error reply, a timeout)
+  50  a plan step cannot be executed in the simulator (exec, match)
+  51  the plan ran but the task's success criteria are not met (exec)
+  52  the demo has defects (each printed with its file and JSON path)
+  53  frames cannot be rendered (no graphics adapter: install mesa-vulkan-drivers)";

@@ -3,11 +3,17 @@
 
 mod bench;
 mod check;
+mod demos;
 mod exit;
 mod files;
 mod output;
 mod plan;
+mod render_frame;
+mod segments;
+mod sim_inputs;
+mod tasks;
 mod validate;
+mod vlm;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -96,6 +102,56 @@ enum Command {
     /// Run the planner on a benchmark set and compare with Fast Downward.
     #[command(after_help = bench::AFTER_HELP)]
     Bench(bench::BenchArgs),
+    /// List the built-in tasks (id, domain, difficulty, plan lengths, objects).
+    #[command(after_help = exit::TABLE)]
+    Tasks {
+        /// Print a JSON list (id, name, domain, objects, plan_length, ...).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Record or check demonstrations.
+    #[command(after_help = exit::TABLE)]
+    Demo(demos::DemoArgs),
+    /// Execute a plan in a task's simulation: per-step results and the success criteria.
+    #[command(after_help = exit::TABLE)]
+    Exec {
+        /// The task id (see `pddl-art tasks`).
+        task: String,
+        /// The plan, in Fast Downward's format (`(action arg ...)` per line).
+        plan: PathBuf,
+        /// Print the result as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Render a picture: state K of a task's expert execution (30 per second, 0 = the
+    /// initial state), or frame K of a demo folder or zip.
+    #[command(after_help = exit::TABLE)]
+    Render {
+        /// A task id, or a demo folder or zip.
+        source: String,
+        /// Which state (task) or frame (demo).
+        #[arg(long, value_name = "K", default_value_t = 0)]
+        frame: usize,
+        /// The PNG to write.
+        #[arg(long, value_name = "PNG")]
+        out: PathBuf,
+    },
+    /// Find each executed plan step's segment of a demo by subsequence DTW.
+    #[command(after_help = exit::TABLE)]
+    Match {
+        /// The demo folder or zip.
+        demo: PathBuf,
+        /// The task whose simulation executes the plan.
+        task: String,
+        /// The plan, in Fast Downward's format.
+        plan: PathBuf,
+        /// Print the segments as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Talk to a vision-language model through the proxy or an OpenAI-compatible server.
+    #[command(after_help = vlm::AFTER_HELP)]
+    Vlm(vlm::VlmArgs),
 }
 
 fn main() -> ExitCode {
@@ -133,6 +189,12 @@ fn main() -> ExitCode {
         }
         Command::Fmt { file } => check::fmt(&file),
         Command::Bench(args) => bench::run(args),
+        Command::Tasks { json } => tasks::list(json),
+        Command::Demo(args) => demos::run(args),
+        Command::Exec { task, plan, json } => tasks::exec(&task, &plan, json),
+        Command::Render { source, frame, out } => render_frame::run(&source, frame, &out),
+        Command::Match { demo, task, plan, json } => segments::run(&demo, &task, &plan, json),
+        Command::Vlm(args) => vlm::run(args),
     };
     ExitCode::from(code)
 }

@@ -98,6 +98,36 @@ pub fn validate(domain: &str, problem: &str, plan: &str) -> String {
     serde_json::to_string(&v).unwrap_or_default()
 }
 
+/// A benchmark workload for subsequence DTW: the deterministic synthetic demo and query of
+/// `dtw::synthetic_workload(n_demo, n_query, seed)`, built once so that the caller can time
+/// [`DtwWorkload::run`] alone (the engine has no clock).
+#[wasm_bindgen]
+pub struct DtwWorkload {
+    demo: Vec<dtw::Sample>,
+    query: Vec<dtw::Sample>,
+}
+
+#[wasm_bindgen]
+impl DtwWorkload {
+    /// Builds the workload.
+    #[wasm_bindgen(constructor)]
+    pub fn new(n_demo: u32, n_query: u32, seed: u32) -> DtwWorkload {
+        let (demo, query) =
+            dtw::synthetic_workload(n_demo as usize, n_query as usize, u64::from(seed));
+        DtwWorkload { demo, query }
+    }
+
+    /// Matches the query in the demo: `{"start", "end", "cost", "cells"}` or `{"error"}`.
+    pub fn run(&self) -> String {
+        let cells = (self.demo.len() * self.query.len()) as u64;
+        match dtw::subsequence_dtw(&self.demo, &self.query, &dtw::Weights::default()) {
+            Ok(m) => serde_json::json!({ "start": m.start, "end": m.end, "cost": m.cost, "cells": cells })
+                .to_string(),
+            Err(e) => serde_json::json!({ "error": e.to_string() }).to_string(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -119,5 +149,12 @@ mod tests {
         let v: serde_json::Value =
             serde_json::from_str(&validate(DOMAIN, prob, "(a)\n")).unwrap_or_default();
         assert_eq!(v["valid"], true);
+        let v: serde_json::Value =
+            serde_json::from_str(&DtwWorkload::new(500, 20, 3).run()).unwrap_or_default();
+        assert_eq!(v["cells"], 10_000);
+        assert!(v["end"].as_u64() >= v["start"].as_u64());
+        let v: serde_json::Value =
+            serde_json::from_str(&DtwWorkload::new(0, 20, 3).run()).unwrap_or_default();
+        assert_eq!(v["error"], "the demonstration trajectory is empty");
     }
 }

@@ -1,0 +1,183 @@
+//! `pddl-art demo record TASK --seed N --out PATH` and `pddl-art demo check PATH`: recording
+//! a built-in task's expert with a human-like style (frames rendered headless), and
+//! validating a demo folder or zip.
+
+use std::path::{Path, PathBuf};
+
+use demo::{Demo, Style};
+
+use crate::check::plural;
+use crate::exit;
+use crate::output::{errln, outln};
+use crate::render_frame::{Frames, render_error};
+use crate::sim_inputs;
+
+/// `pddl-art demo`: record and check demonstrations.
+#[derive(clap::Args)]
+pub struct DemoArgs {
+    #[command(subcommand)]
+    command: DemoCommand,
+}
+
+#[derive(clap::Subcommand)]
+enum DemoCommand {
+    /// Record the expert plan of a built-in task as a demo: trajectory, keyframes and frames.
+    #[command(after_help = exit::TABLE)]
+    Record {
+        /// The task id (see `pddl-art tasks`).
+        task: String,
+        /// The style's seed: each seed gives a different, reproducible demonstration.
+        #[arg(long, value_name = "N", default_value_t = 0)]
+        seed: u64,
+        /// Where to write it: a folder, or a zip archive when PATH ends in `.zip`.
+        #[arg(long, value_name = "PATH")]
+        out: PathBuf,
+        /// Frames per second to render (keyframes and the last state are always rendered).
+        #[arg(long, value_name = "F", default_value_t = 5.0)]
+        fps: f64,
+        /// The motion style: `human` (speed changes, pauses, detours, approach offsets,
+        /// jitter, sensor noise) or `exact` (Λ's own motions).
+        #[arg(long, value_name = "NAME", default_value = "human")]
+        style: String,
+    },
+    /// Validate a demo folder or zip and summarise it; every defect is printed with its file
+    /// and JSON path.
+    #[command(after_help = exit::TABLE)]
+    Check {
+        /// The demo: a folder holding `demo.json`, or a `.zip`.
+        path: PathBuf,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Runs `pddl-art demo ...`.
+pub fn run(args: DemoArgs) -> u8 {
+    match args.command {
+        DemoCommand::Record { task, seed, out, fps, style } => {
+            record(&task, seed, &out, fps, &style)
+        }
+        DemoCommand::Check { path, json } => check(&path, json),
+    }
+}
+
+fn record(task_id: &str, seed: u64, out: &Path, fps: f64, style_name: &str) -> u8 {
+    let task = match sim_inputs::task(task_id) {
+        Ok(t) => t,
+        Err(code) => return code,
+    };
+    let Some(style) = Style::named(style_name) else {
+        errln!("error: no style `{style_name}` (styles: human, exact)");
+        return exit::USAGE;
+    };
+    if !(fps.is_finite() && fps > 0.0 && fps <= 30.0) {
+        errln!("error: --fps must be in (0, 30] (the trajectory is sampled at 30 Hz), not {fps}");
+        return exit::USAGE;
+    }
+    let rec = match demo::record(&task, seed, &style) {
+        Ok(r) => r,
+        Err(e) => {
+            errln!("error: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    let draft = demo::record::draft(&task, &rec, fps);
+    let mut frames = match Frames::new(&task.scene) {
+        Ok(f) => f,
+        Err(code) => return code,
+    };
+    let mut pngs = Vec::with_capacity(draft.frame_samples.len());
+    for &k in &draft.frame_samples {
+        let Some(sample) = rec.samples.get(k) else { return exit::INTERNAL };
+        match frames.png(sample) {
+            Ok(png) => pngs.push(png),
+            Err(e) => return render_error(&e),
+        }
+    }
+    let demo = match draft.finish(pngs) {
+        Ok(d) => d,
+        Err(e) => {
+            errln!("error: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    let files = match demo::write::to_files(&demo) {
+        Ok(f) => f,
+        Err(e) => {
+            errln!("error: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    if let Err(e) = sim_inputs::write_demo(out, &files) {
+        errln!("error: {e}");
+        return exit::INPUT_IO;
+    }
+    outln!("recorded `{}` (seed {seed}, style {}) to {}", task.spec.id, style.name, out.display());
+    summary(&demo);
+    exit::OK
+}
+
+fn check(path: &Path, json: bool) -> u8 {
+    let demo = match sim_inputs::demo(path) {
+        Ok(d) => d,
+        Err(code) => return code,
+    };
+    if json {
+        let m = &demo.meta;
+        let out = serde_json::json!({
+            "valid": true,
+            "path": path.display().to_string(),
+            "format": m.format,
+            "version": m.version,
+            "task": m.task,
+            "tracked_objects": m.tracked_objects,
+            "articulations": m.articulations,
+            "rate_hz": m.rate_hz,
+            "samples": demo.trajectory.len(),
+            "duration_s": duration_s(&demo),
+            "frames": demo.frames.len(),
+            "keyframes": m.keyframes,
+            "source": m.source,
+        });
+        outln!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
+        return exit::OK;
+    }
+    outln!("{}: a valid demo ({} version {})", path.display(), demo.meta.format, demo.meta.version);
+    summary(&demo);
+    exit::OK
+}
+
+fn duration_s(demo: &Demo) -> f64 {
+    match (demo.trajectory.first(), demo.trajectory.last()) {
+        (Some(a), Some(b)) => b.t_s - a.t_s,
+        _ => 0.0,
+    }
+}
+
+fn summary(demo: &Demo) {
+    let m = &demo.meta;
+    let task = m.task.id.as_deref().unwrap_or("(not a built-in task)");
+    outln!("  task: {task}; actions: {}", m.task.actions.join(", "));
+    outln!("  objects: {}", m.task.objects.join(", "));
+    outln!(
+        "  trajectory: {} at {} Hz ({:.1} s), {} tracked, {}",
+        plural(demo.trajectory.len(), "sample"),
+        m.rate_hz,
+        duration_s(demo),
+        plural(m.tracked_objects.len(), "object"),
+        plural(m.articulations.len(), "articulation")
+    );
+    let (w, h) = (m.camera.width_px, m.camera.height_px);
+    outln!("  frames: {} ({w}x{h})", demo.frames.len());
+    outln!("  keyframes: {}", demo.meta.keyframes.len());
+    for k in &m.keyframes {
+        outln!("    sample {:>5} ({:>6.2} s): {}", k.sample, k.t_s, k.reason);
+    }
+    if !m.source.steps.is_empty() {
+        outln!("  annotated steps: {}", m.source.steps.len());
+        for s in &m.source.steps {
+            outln!("    samples {:>5}..{:<5} {}", s.start, s.end, s.step);
+        }
+    }
+}
