@@ -13,6 +13,10 @@ use sim::{Execution, Step};
 
 use crate::format::{Demo, PoseRecord, TrajectoryPoint};
 
+/// How much cheaper a match before the previous step's match must be to be taken instead of
+/// the best one after it.
+pub const OUT_OF_ORDER_GAIN: f32 = 0.5;
+
 /// Where one executed step matched in the demonstration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Segment {
@@ -120,13 +124,20 @@ pub fn align(
             None => (Pose::IDENTITY, Pose::IDENTITY),
         };
         let query = relative_to(&exec_frame, &exec_world[start..=end]);
-        let searched = relative_to(&demo_frame, &demo_world[from..]);
-        let m = subsequence_dtw(&searched, &query, weights).map_err(|source| AlignError::Dtw {
-            step,
-            action: action.clone(),
-            source,
-        })?;
-        let (a, b) = (from + m.start, from + m.end);
+        let whole = relative_to(&demo_frame, &demo_world);
+        let dtw_err = |source| AlignError::Dtw { step, action: action.clone(), source };
+        let after = subsequence_dtw(&whole[from..], &query, weights).map_err(dtw_err)?;
+        // A plan may do things in another order than the demonstration: when the best
+        // match anywhere is far better than the best one after the previous match, the
+        // step is matched there (and the next search still starts after the previous one).
+        let anywhere = match from {
+            0 => None,
+            _ => Some(subsequence_dtw(&whole, &query, weights).map_err(dtw_err)?),
+        };
+        let (a, b, m, in_order) = match anywhere {
+            Some(m) if m.cost < OUT_OF_ORDER_GAIN * after.cost => (m.start, m.end, m, false),
+            _ => (from + after.start, from + after.end, after, true),
+        };
         let t = |i: usize| demo.trajectory.get(i).map_or(0.0, |p| p.t_s);
         segments.push(Segment {
             step: action,
@@ -136,7 +147,9 @@ pub fn align(
             demo_t_s: [t(a), t(b)],
             cost_per_sample: f64::from(m.cost) / query.len() as f64,
         });
-        from = b;
+        if in_order {
+            from = b;
+        }
     }
     Ok(segments)
 }

@@ -288,3 +288,26 @@ impl Draft {
         Ok(Demo { meta, trajectory, frames })
     }
 }
+
+/// A valid 1x1 transparent PNG, the frame of demos recorded without images.
+pub const PLACEHOLDER_PNG: [u8; 70] = [
+    137, 80, 78, 71, 13, 10, 26, 10, 0, 0, 0, 13, 73, 72, 68, 82, 0, 0, 0, 1, 0, 0, 0, 1, 8, 6, 0,
+    0, 0, 31, 21, 196, 137, 0, 0, 0, 13, 73, 68, 65, 84, 120, 156, 99, 96, 96, 96, 248, 15, 0, 1,
+    4, 1, 0, 95, 229, 195, 75, 0, 0, 0, 0, 73, 69, 78, 68, 174, 66, 96, 130,
+];
+
+/// Records `task`'s expert in `style` as a demo whose frames are 1x1 placeholders
+/// ([`PLACEHOLDER_PNG`]): for consumers of the data rather than the images (the built-in
+/// provider, benchmarks, tests). Its frames do not match the camera, so written out it is
+/// not a valid demo file; render real frames for that (the CLI does).
+pub fn record_without_images(
+    task: &Task,
+    seed: u64,
+    style: &Style,
+    fps: f64,
+) -> Result<Demo, RecordError> {
+    let rec = record(task, seed, style)?;
+    let d = draft(task, &rec, fps);
+    let n = d.frame_samples.len();
+    d.finish(vec![PLACEHOLDER_PNG.to_vec(); n])
+}
