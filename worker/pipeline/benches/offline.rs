@@ -1,0 +1,55 @@
+//! An offline PDDL-ART run (built-in provider, full method) end to end, from a recorded demo
+//! to the final files and plan, rendering excluded: `cargo bench -p pipeline --bench offline`.
+//! The target: cooking prep II under 2 s natively (wasm: `worker/web/bench-pipeline.mjs`).
+
+#[cfg(target_arch = "wasm32")]
+fn main() {}
+
+#[cfg(not(target_arch = "wasm32"))]
+criterion::criterion_main!(native::benches);
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native {
+    use std::time::Duration;
+
+    use criterion::{Criterion, criterion_group};
+    use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, TaskText, run};
+
+    pub fn bench(c: &mut Criterion) {
+        let mut group = c.benchmark_group("offline_run");
+        group.sample_size(10).measurement_time(Duration::from_secs(20));
+        for id in ["check-oil", "oil-change", "cooking-prep-2"] {
+            let Ok(task) = sim::builtin_task(id) else { continue };
+            let Ok(demo) =
+                demo::record::record_without_images(&task, 0, &demo::Style::human(), 5.0)
+            else {
+                continue;
+            };
+            let input = Input {
+                task: TaskText {
+                    description: demo.meta.task.description.text(),
+                    actions: task.spec.actions.clone(),
+                    objects: task.spec.objects.clone(),
+                },
+                demo: &demo,
+                sim_task: Some(&task),
+                start_from: None,
+            };
+            group.bench_function(id, |b| {
+                b.iter(|| {
+                    pipeline::ready::now(run(
+                        &input,
+                        &BuiltinProvider::new(),
+                        &NoFrames,
+                        &Config::default(),
+                        &CancelToken::new(),
+                        &mut |_| {},
+                    ))
+                })
+            });
+        }
+        group.finish();
+    }
+
+    criterion_group!(benches, bench);
+}

@@ -1,0 +1,329 @@
+//! The built-in offline provider, the embedded default: deterministic, no network, no
+//! model. It answers every stage from the demonstration's data instead of images: PDDLGen
+//! by inducing the domain and problem from the annotated segments (`induce`), the
+//! initial-state check by evaluating the geometric vocabulary on the first sample, the
+//! plan-vs-task check against the demonstrated steps, and predicate evaluation on the
+//! states at the matched demo and execution samples. Every reply is in the stages' contract,
+//! so it runs through the same parser and lands in the record like a VLM's.
+
+use std::collections::BTreeMap;
+
+use demo::Demo;
+use demo::format::{PoseRecord, Source, TrajectoryPoint};
+use vlm::{BoxFuture, ToolSet};
+
+use crate::provider::{Context, Provider, ProviderError, Reply};
+use crate::question::{FrameRef, Question};
+
+/// The built-in provider's label.
+pub const BUILTIN_LABEL: &str =
+    "builtin (offline: answers from the demonstration's data, no model)";
+
+/// Answers from the demonstration's data. It remembers the states it computed (of the demo,
+/// and of the latest execution) so that evaluating every action's predicates does not
+/// re-evaluate the vocabulary on whole trajectories.
+#[derive(Debug, Default)]
+pub struct BuiltinProvider {
+    cache: std::sync::Mutex<StateCache>,
+}
+
+#[derive(Debug, Default)]
+struct StateCache {
+    /// The demo's states, keyed by its trajectory's digest.
+    demo: Option<(u64, std::sync::Arc<Vec<induce::State>>)>,
+    /// The latest execution's states, keyed by its samples' digest.
+    execution: Option<(u64, std::sync::Arc<Vec<induce::State>>)>,
+}
+
+impl BuiltinProvider {
+    /// A provider with nothing cached.
+    pub fn new() -> BuiltinProvider {
+        BuiltinProvider::default()
+    }
+
+    fn demo_states(
+        &self,
+        demo: &Demo,
+        scene: Option<&sim::scene::SceneSpec>,
+    ) -> Result<std::sync::Arc<Vec<induce::State>>, induce::InduceError> {
+        let key = trajectory_key(demo);
+        if let Ok(c) = self.cache.lock()
+            && let Some((k, s)) = &c.demo
+            && *k == key
+        {
+            return Ok(s.clone());
+        }
+        let states = std::sync::Arc::new(induce::states(demo, scene)?);
+        if let Ok(mut c) = self.cache.lock() {
+            c.demo = Some((key, states.clone()));
+        }
+        Ok(states)
+    }
+
+    fn execution_states(
+        &self,
+        demo: &Demo,
+        scene: &sim::scene::SceneSpec,
+        run: &sim::Execution,
+    ) -> Result<std::sync::Arc<Vec<induce::State>>, induce::InduceError> {
+        let key = sim::digest(&run.samples);
+        if let Ok(c) = self.cache.lock()
+            && let Some((k, s)) = &c.execution
+            && *k == key
+        {
+            return Ok(s.clone());
+        }
+        let exec_demo = execution_as_demo(demo, scene, run);
+        let states = std::sync::Arc::new(induce::states(&exec_demo, Some(scene))?);
+        if let Ok(mut c) = self.cache.lock() {
+            c.execution = Some((key, states.clone()));
+        }
+        Ok(states)
+    }
+}
+
+/// A digest of a demo's trajectory (times, poses, gripper), to key cached states.
+fn trajectory_key(demo: &Demo) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |x: f64| {
+        for b in x.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    eat(demo.trajectory.len() as f64);
+    for p in &demo.trajectory {
+        eat(p.t_s);
+        p.ee.xyz_m.iter().chain(&p.ee.xyzw).for_each(|x| eat(*x));
+        eat(p.gripper);
+        for o in p.objects.values() {
+            o.xyz_m.iter().for_each(|x| eat(*x));
+        }
+    }
+    h
+}
+
+fn fence(domain: &str, problem: &str) -> String {
+    format!("```pddl\n{domain}\n```\n\n```pddl\n{problem}\n```\n")
+}
+
+fn verdict(mismatches: &[String]) -> String {
+    serde_json::json!({ "mismatches": mismatches }).to_string()
+}
+
+/// Whether `atom` (`(name arg ...)`, or `(not (name ...))`) uses the geometric vocabulary,
+/// and the positive atom.
+fn geometric(atom: &str) -> Option<(bool, String)> {
+    let t = atom.trim();
+    let (negated, inner) = match t.strip_prefix("(not ").and_then(|r| r.strip_suffix(')')) {
+        Some(inner) => (true, inner.trim().to_string()),
+        None => (false, t.to_string()),
+    };
+    let name = inner
+        .trim_start_matches('(')
+        .split_whitespace()
+        .next()?
+        .trim_end_matches(')')
+        .to_ascii_lowercase();
+    induce::Predicate::ALL.iter().any(|p| p.name() == name).then_some((negated, inner))
+}
+
+/// The execution's trajectory as a demo (same metadata, the execution's steps as the
+/// annotated segments), so that the vocabulary is evaluated the same way on both.
+pub fn execution_as_demo(demo: &Demo, scene: &sim::scene::SceneSpec, run: &sim::Execution) -> Demo {
+    let doors = demo::record::door_names(scene);
+    let pose = |p: &[f32; 7]| PoseRecord {
+        xyz_m: [p[0], p[1], p[2]].map(f64::from),
+        xyzw: [p[3], p[4], p[5], p[6]].map(f64::from),
+    };
+    let trajectory = run
+        .samples
+        .iter()
+        .map(|s| TrajectoryPoint {
+            t_s: f64::from(s.t_s),
+            ee: pose(&s.tcp),
+            gripper: f64::from(s.gripper),
+            objects: scene
+                .objects
+                .iter()
+                .zip(&s.objects)
+                .map(|(o, p)| (o.name.clone(), pose(p)))
+                .collect::<BTreeMap<_, _>>(),
+            articulations: doors
+                .iter()
+                .zip(&s.doors)
+                .map(|(d, a)| (d.clone(), f64::from(*a)))
+                .collect(),
+            frame: None,
+        })
+        .collect();
+    let mut meta = demo.meta.clone();
+    meta.keyframes.clear();
+    meta.source = Source {
+        kind: "execution".into(),
+        steps: run
+            .steps
+            .iter()
+            .map(|s| demo::format::StepSpan { step: s.step.clone(), start: s.start, end: s.end })
+            .collect(),
+        ..Source::default()
+    };
+    Demo { meta, trajectory, frames: Vec::new() }
+}
+
+fn sample_of(f: &FrameRef) -> usize {
+    match *f {
+        FrameRef::Demo { sample, .. } | FrameRef::Execution { sample } => sample,
+    }
+}
+
+impl BuiltinProvider {
+    fn answer(&self, question: &Question, context: &Context<'_>) -> Result<String, ProviderError> {
+        let unsupported = |e: induce::InduceError| {
+            ProviderError::Unsupported(format!("the built-in provider cannot answer: {e}"))
+        };
+        match question {
+            Question::Generate { .. } | Question::Correct { .. } => {
+                // Its draft is its best answer; a correction re-derives it from the data.
+                let induced = induce::induce(context.demo, context.scene).map_err(unsupported)?;
+                Ok(fence(&induced.domain, &induced.problem))
+            }
+            Question::InitialState { problem, .. } => {
+                let states = self.demo_states(context.demo, context.scene).map_err(unsupported)?;
+                let Some(first) = states.first() else { return Ok(verdict(&[])) };
+                Ok(verdict(&initial_state_mismatches(problem, first)))
+            }
+            Question::PlanSemantics { plan, .. } => {
+                Ok(verdict(&plan_mismatches(plan, context.demo)))
+            }
+            Question::DirectPlan { chain_of_thought, .. } => {
+                // What the demonstration's annotated segments show, in order.
+                let steps = &context.demo.meta.source.steps;
+                if steps.is_empty() {
+                    return Err(ProviderError::Unsupported("the built-in provider needs the demo's annotated action segments to name its steps".into()));
+                }
+                let plan: Vec<String> = steps.iter().map(|s| normalise(&s.step)).collect();
+                let why = if *chain_of_thought {
+                    format!("The demonstration's {} annotated segments, in order:\n", plan.len())
+                } else {
+                    String::new()
+                };
+                Ok(format!("{why}```plan\n{}\n```\n", plan.join("\n")))
+            }
+            Question::EvaluatePredicates { preconditions, effects, demo, execution, .. } => {
+                let (Some(run), Some(scene)) = (context.execution, context.scene) else {
+                    return Err(ProviderError::Unsupported("the built-in provider needs the execution and the scene to evaluate predicates".into()));
+                };
+                let demo_states =
+                    self.demo_states(context.demo, context.scene).map_err(unsupported)?;
+                let exec_states =
+                    self.execution_states(context.demo, scene, run).map_err(unsupported)?;
+                let value = |states: &[induce::State], f: &FrameRef, atom: &str| {
+                    states.get(sample_of(f)).map(|s| s.holds(atom))
+                };
+                let mut mismatches = Vec::new();
+                for (atoms, when, k) in [(preconditions, "before", 0), (effects, "after", 1)] {
+                    for atom in atoms {
+                        let Some((negated, positive)) = geometric(atom) else { continue };
+                        let (d, e) = (
+                            value(&demo_states, &demo[k], &positive),
+                            value(&exec_states, &execution[k], &positive),
+                        );
+                        if let (Some(d), Some(e)) = (d, e)
+                            && d != e
+                        {
+                            let shown = if negated {
+                                format!("(not {positive})")
+                            } else {
+                                positive.clone()
+                            };
+                            mismatches.push(format!(
+                                "{shown} {when}: {} in the execution, {} in the demonstration",
+                                e != negated,
+                                d != negated
+                            ));
+                        }
+                    }
+                }
+                Ok(verdict(&mismatches))
+            }
+        }
+    }
+}
+
+/// Geometric `:init` atoms of `problem` that are false at the first sample, and geometric
+/// atoms true there (over the problem's objects) that `:init` leaves out.
+fn initial_state_mismatches(problem: &str, first: &induce::State) -> Vec<String> {
+    let stated = init_atoms(problem);
+    let mut out = Vec::new();
+    for a in &stated {
+        if geometric(a).is_some() && !first.holds(a) {
+            out.push(format!("{a} is stated in :init but does not hold in the first frame"));
+        }
+    }
+    let objects = problem_objects(problem);
+    for a in &first.atoms {
+        let text = a.to_string();
+        let known = a.args.iter().all(|x| objects.iter().any(|o| o.eq_ignore_ascii_case(x)));
+        if known && !stated.iter().any(|s| s.eq_ignore_ascii_case(&text)) {
+            out.push(format!("{text} holds in the first frame but is missing from :init"));
+        }
+    }
+    out
+}
+
+fn normalise(atom: &str) -> String {
+    atom.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase()
+}
+
+/// The ground atoms of a problem's `:init`, as `(name arg ...)`.
+fn init_atoms(problem: &str) -> Vec<String> {
+    let a = pddl::parse_problem(problem);
+    a.value
+        .init
+        .iter()
+        .filter_map(|f| match f {
+            pddl::ast::InitEntry::Atom(atom) => Some(normalise(&atom.to_string())),
+            _ => None,
+        })
+        .collect()
+}
+
+/// The problem's objects (and the domain constants it may use are not known here).
+fn problem_objects(problem: &str) -> Vec<String> {
+    let a = pddl::parse_problem(problem);
+    a.value.objects.iter().map(|o| o.name.to_string()).collect()
+}
+
+/// Demonstrated steps the plan leaves out (compared as multisets of grounded steps; the
+/// order may differ where the task allows it).
+fn plan_mismatches(plan: &[String], demo: &Demo) -> Vec<String> {
+    let mut remaining: Vec<String> = plan.iter().map(|s| normalise(s)).collect();
+    let mut out = Vec::new();
+    for s in &demo.meta.source.steps {
+        let step = normalise(&s.step);
+        match remaining.iter().position(|p| *p == step) {
+            Some(k) => {
+                remaining.remove(k);
+            }
+            None => out.push(format!("the demonstration does {step}, which the plan never does")),
+        }
+    }
+    out
+}
+
+impl Provider for BuiltinProvider {
+    fn label(&self) -> String {
+        BUILTIN_LABEL.into()
+    }
+
+    fn ask<'a>(
+        &'a self,
+        question: &'a Question,
+        _tools: &'a mut dyn ToolSet,
+        context: Context<'a>,
+    ) -> BoxFuture<'a, Result<Reply, ProviderError>> {
+        let result = self.answer(question, &context).map(|text| Reply { text, ..Reply::default() });
+        Box::pin(async move { result })
+    }
+}

@@ -1,0 +1,127 @@
+//! The events of a run, in order: the run record's body. Serialisable and enough to replay
+//! the run exactly (every model reply is in it); frames are referenced, never copied.
+
+use serde::{Deserialize, Serialize};
+
+use crate::execution::ExecutionReport;
+use crate::feasibility::FeasibilityReport;
+use crate::provider::{ProviderError, Reply};
+use crate::question::{Check, Question};
+use crate::syntax::SyntaxReport;
+use crate::version::Version;
+
+/// A stage of Algorithm 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// PDDLGen's first draft (or the user's own files).
+    Generate,
+    /// The syntax check.
+    Syntax,
+    /// The planning feasibility check.
+    Feasibility,
+    /// The initial-state cross-check.
+    InitialState,
+    /// The plan-vs-task check.
+    PlanSemantics,
+    /// Execution through Λ.
+    Execution,
+    /// Per-action DTW and predicate cross-validation.
+    CrossValidation,
+}
+
+/// One thing that happened.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum Event {
+    /// A stage began.
+    StageStarted {
+        /// The stage.
+        stage: Stage,
+    },
+    /// A model was asked a question.
+    Asked {
+        /// The question.
+        question: Question,
+        /// The reply, or why there was none.
+        reply: Result<Reply, ProviderError>,
+    },
+    /// A reply could not be used (the next correction round is shown why).
+    UnusableReply {
+        /// What was wrong with it.
+        reason: String,
+    },
+    /// A new version of the files.
+    Version {
+        /// The version (files and diff).
+        version: Version,
+    },
+    /// The syntax check's result on a version.
+    Syntax {
+        /// The version checked.
+        version: usize,
+        /// What the checker found.
+        report: SyntaxReport,
+    },
+    /// The planner's result on a version.
+    Planner {
+        /// The version planned on.
+        version: usize,
+        /// Its verdict.
+        report: FeasibilityReport,
+    },
+    /// A cross-check's verdict (initial state, plan vs task, predicates of one action).
+    Verdict {
+        /// The stage.
+        stage: Stage,
+        /// The version checked.
+        version: usize,
+        /// The plan step it concerns (cross-validation), from 1.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        step: Option<usize>,
+        /// The mismatches (none: the check passed).
+        mismatches: Vec<String>,
+    },
+    /// The plan was executed.
+    Executed {
+        /// The version whose plan ran.
+        version: usize,
+        /// The plan.
+        plan: Vec<String>,
+        /// What happened.
+        report: ExecutionReport,
+    },
+    /// Where one executed step matched in the demonstration.
+    Segment {
+        /// The step, from 1.
+        step: usize,
+        /// The match.
+        segment: demo::Segment,
+    },
+    /// No demonstrated motion resembles an executed step: it is not cross-validated.
+    Unmatched {
+        /// The step, from 1.
+        step: usize,
+        /// The version whose plan ran.
+        version: usize,
+        /// The best match's DTW cost per sample.
+        cost_per_sample: f64,
+    },
+    /// A correction was asked for.
+    Correction {
+        /// The failed check.
+        check: Check,
+        /// The round of corrections for this check, from 1.
+        round: usize,
+    },
+    /// A stage ended.
+    StageFinished {
+        /// The stage.
+        stage: Stage,
+        /// Whether its check passed (possibly after corrections).
+        passed: bool,
+        /// Why not, or what was skipped.
+        #[serde(default, skip_serializing_if = "String::is_empty")]
+        note: String,
+    },
+}

@@ -1,0 +1,70 @@
+//! Stage 2, execution: the plan through Λ in the task's simulation. A physically impossible
+//! step is feedback for the model: the prefix that ran, the failed step and the reason, and
+//! the whole plan. (The task's success criteria are never used here: they are the ground
+//! truth for evaluation, not something the pipeline may look at.)
+
+use serde::{Deserialize, Serialize};
+use sim::{Execution, Step, Task};
+
+/// What executing the plan showed.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ExecutionReport {
+    /// Whether every step ran.
+    pub ok: bool,
+    /// The steps that ran, with their sample ranges.
+    pub steps: Vec<sim::StepRecord>,
+    /// The first step that could not be executed.
+    pub failure: Option<sim::Failure>,
+    /// What to tell the model when not `ok`.
+    pub feedback: String,
+}
+
+/// Why the plan could not be run at all.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, thiserror::Error)]
+#[error("the simulation failed: {0}")]
+pub struct ExecutionError(pub String);
+
+/// Executes `plan` (one `(action arg ...)` per step) in `task`'s simulation.
+pub fn check(task: &Task, plan: &[String]) -> Result<(ExecutionReport, Execution), ExecutionError> {
+    let mut steps = Vec::with_capacity(plan.len());
+    for (k, s) in plan.iter().enumerate() {
+        match Step::parse(s) {
+            Some(step) => steps.push(step),
+            None => {
+                let failure = sim::Failure {
+                    step: k + 1,
+                    action: s.clone(),
+                    reason: "the step is not `(action arg ...)`".into(),
+                };
+                let run = task.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
+                return Ok((report(plan, run.steps.clone(), Some(failure)), run));
+            }
+        }
+    }
+    let run = task.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
+    Ok((report(plan, run.steps.clone(), run.failure.clone()), run))
+}
+
+fn report(
+    plan: &[String],
+    steps: Vec<sim::StepRecord>,
+    failure: Option<sim::Failure>,
+) -> ExecutionReport {
+    let feedback = match &failure {
+        None => String::new(),
+        Some(f) => {
+            let prefix: Vec<&str> =
+                plan.iter().take(f.step.saturating_sub(1)).map(String::as_str).collect();
+            format!(
+                "Executing the plan on the robot failed at step {} of {}, `{}`: {}.\nThe steps before it were executed successfully: {}.\nThe full plan was:\n{}",
+                f.step,
+                plan.len(),
+                f.action,
+                f.reason,
+                if prefix.is_empty() { "none".to_string() } else { prefix.join(" ") },
+                plan.join("\n")
+            )
+        }
+    };
+    ExecutionReport { ok: failure.is_none(), steps, failure, feedback }
+}

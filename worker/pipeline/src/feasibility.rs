@@ -1,0 +1,86 @@
+//! Stage 1, planning feasibility: our planner on the current files. No plan (⊥) and the
+//! empty plan (the goal already holds) are both errors the model is told about.
+
+use serde::{Deserialize, Serialize};
+
+use planner::report::PlanReport;
+use planner::search::{Budget, LimitKind, Mode, Outcome};
+
+use crate::reply::PddlPair;
+
+/// The planner's verdict.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FeasibilityReport {
+    /// Whether a non-empty plan was found.
+    pub ok: bool,
+    /// The plan, one `(action arg ...)` per step (empty unless `ok`).
+    pub plan: Vec<String>,
+    /// The planner's report (status, reason, statistics), as `pddl-art plan --json` prints it.
+    pub report: serde_json::Value,
+    /// What to tell the model when not `ok`.
+    pub feedback: String,
+}
+
+/// Why the planner could not even start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, thiserror::Error)]
+pub enum FeasibilityError {
+    /// The files do not parse (the syntax check should have caught it).
+    #[error("the files have errors")]
+    Invalid,
+    /// Grounding failed (unsupported feature, too large).
+    #[error("{0}")]
+    Ground(String),
+}
+
+/// The planner's budget in a pipeline run: expansions, since the engine has no clock.
+pub const MAX_EXPANSIONS: u64 = 2_000_000;
+
+/// Plans on `files`; `cancel` is polled during search.
+pub fn check(
+    files: &PddlPair,
+    cancel: &mut dyn FnMut() -> bool,
+) -> Result<(FeasibilityReport, planner::Task), FeasibilityError> {
+    let analysis = pddl::analyze(pddl::Input {
+        domain: &files.domain,
+        problem: Some(&files.problem),
+        plan: None,
+    });
+    let problem = analysis
+        .problem
+        .as_ref()
+        .filter(|_| !analysis.has_errors())
+        .ok_or(FeasibilityError::Invalid)?;
+    let task = planner::ground(&analysis.domain, problem)
+        .map_err(|e| FeasibilityError::Ground(e.to_string()))?;
+    let budget = Budget { max_expansions: Some(MAX_EXPANSIONS), max_memory_bytes: Some(1 << 30) };
+    let mut control = || if cancel() { Some(LimitKind::Cancelled) } else { None };
+    let result = planner::search::search(&task, Mode::Satisficing, budget, &mut control);
+    let report = PlanReport::new(&task, &result, false);
+    let explanation = PlanReport::explanation(&result).unwrap_or_default();
+    let (ok, plan, feedback) = match &result.outcome {
+        Outcome::Plan { .. } => (true, report.plan.clone().unwrap_or_default(), String::new()),
+        Outcome::Trivial => (
+            false,
+            Vec::new(),
+            format!(
+                "The planner returned the empty plan: the goal already holds in the initial state, so the problem does not describe the task ({explanation}). The initial state and/or the goal are wrong."
+            ),
+        ),
+        Outcome::Unsolvable(_) => (
+            false,
+            Vec::new(),
+            format!(
+                "The planner found no plan (⊥): {explanation}. The domain, the problem or both are wrong."
+            ),
+        ),
+        Outcome::Limit(_) => (
+            false,
+            Vec::new(),
+            format!(
+                "The planner found no plan within its budget of {MAX_EXPANSIONS} expansions: {explanation}."
+            ),
+        ),
+    };
+    let report = serde_json::to_value(&report).unwrap_or_default();
+    Ok((FeasibilityReport { ok, plan, report, feedback }, task))
+}

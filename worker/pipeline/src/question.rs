@@ -1,0 +1,160 @@
+//! What the pipeline asks a model, stage by stage: typed questions that a VLM provider turns
+//! into prompts (with frames) and the built-in provider answers from the demonstration's
+//! data. Frames are referenced by index, never copied, so that questions (and run records)
+//! stay small.
+
+use serde::{Deserialize, Serialize};
+
+/// A frame: of the demonstration (`frames/NNNNNN.png`) or of the current execution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "of", rename_all = "snake_case")]
+pub enum FrameRef {
+    /// Demo frame `index`, taken at trajectory sample `sample`.
+    Demo {
+        /// The frame's index.
+        index: usize,
+        /// The trajectory sample it shows.
+        sample: usize,
+    },
+    /// The state of the latest execution at sample `sample`.
+    Execution {
+        /// The execution sample.
+        sample: usize,
+    },
+}
+
+/// The check whose failure a correction answers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// The parser and checker found errors.
+    Syntax,
+    /// The planner found no plan, or only the empty plan.
+    Feasibility,
+    /// The initial state does not match the first frame.
+    InitialState,
+    /// The plan does not do the described task.
+    PlanSemantics,
+    /// The plan failed when executed.
+    Execution,
+    /// A predicate of an action disagrees between demonstration and execution.
+    CrossValidation,
+    /// The previous reply could not be used (no PDDL in it).
+    Reply,
+}
+
+impl Check {
+    /// The check in words.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Check::Syntax => "syntax check",
+            Check::Feasibility => "planning feasibility check",
+            Check::InitialState => "initial-state cross-check",
+            Check::PlanSemantics => "plan-vs-task check",
+            Check::Execution => "execution check",
+            Check::CrossValidation => "predicate cross-validation",
+            Check::Reply => "reply check",
+        }
+    }
+}
+
+/// The task as the user states it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TaskText {
+    /// The description (the paper's four parts, as one text).
+    pub description: String,
+    /// The action names (names only).
+    pub actions: Vec<String>,
+    /// The task-relevant objects.
+    pub objects: Vec<String>,
+}
+
+/// One question to a model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "stage", rename_all = "snake_case")]
+pub enum Question {
+    /// PDDLGen: draft a domain and problem from keyframes, the description, the action
+    /// names and the objects (no template, signatures or candidate predicates).
+    Generate {
+        /// The task.
+        task: TaskText,
+        /// The demonstration's keyframes, in order.
+        keyframes: Vec<FrameRef>,
+        /// Why the previous draft could not be used, if this is a retry.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        previous_error: Option<String>,
+    },
+    /// The VLM-PLAN baselines: the action sequence itself, from keyframes, the description
+    /// and the action names (no PDDL).
+    DirectPlan {
+        /// The task.
+        task: TaskText,
+        /// The demonstration's keyframes, in order.
+        keyframes: Vec<FrameRef>,
+        /// Whether the model is asked to reason step by step first (VLM-PLAN (CoT)).
+        chain_of_thought: bool,
+    },
+    /// PDDLGen: the smallest change to the current files that fixes what `check` found.
+    Correct {
+        /// The task.
+        task: TaskText,
+        /// Which check failed.
+        check: Check,
+        /// The current domain.
+        domain: String,
+        /// The current problem.
+        problem: String,
+        /// What the check found, in words (diagnostics, planner verdict, mismatches...).
+        feedback: String,
+        /// Frames that show the problem, if any.
+        frames: Vec<FrameRef>,
+    },
+    /// The initial-state cross-check: compare the problem's `:init` with the first frame.
+    InitialState {
+        /// The task.
+        task: TaskText,
+        /// The current problem.
+        problem: String,
+        /// The first frame v0.
+        frame: FrameRef,
+    },
+    /// The plan-vs-task check: does this plan do the described task?
+    PlanSemantics {
+        /// The task.
+        task: TaskText,
+        /// The plan, one `(action arg ...)` per step.
+        plan: Vec<String>,
+    },
+    /// PredicateEvalVLM: evaluate each predicate of an action's preconditions (before) and
+    /// effects (after) on the demo keyframes and on the execution's frames.
+    EvaluatePredicates {
+        /// The task.
+        task: TaskText,
+        /// The plan step, from 1.
+        step: usize,
+        /// The grounded action.
+        action: String,
+        /// Its grounded precondition atoms (to hold before).
+        preconditions: Vec<String>,
+        /// Its grounded effect atoms (`(not ...)` for deletes; to hold after).
+        effects: Vec<String>,
+        /// The demo keyframes v_a, v_b of the matched segment.
+        demo: [FrameRef; 2],
+        /// The execution frames before and after the action.
+        execution: [FrameRef; 2],
+    },
+}
+
+impl Question {
+    /// The stage's name, as prompt files and events call it.
+    pub fn stage(&self) -> &'static str {
+        match self {
+            Question::DirectPlan { .. } => "direct_plan",
+            Question::Generate { .. } => "generate",
+            Question::Correct { .. } => "correct",
+            Question::InitialState { .. } => "initial_state",
+            Question::PlanSemantics { .. } => "plan_semantics",
+            Question::EvaluatePredicates { .. } => "evaluate_predicates",
+        }
+    }
+}

@@ -1,0 +1,101 @@
+//! The run record: what was run (method, provider, task, demo), every event, and the result.
+//! Versioned JSON; replaying it (see [`crate::replay`]) reproduces it byte for byte.
+
+use serde::{Deserialize, Serialize};
+
+use crate::event::Event;
+use crate::question::TaskText;
+use crate::reply::PddlPair;
+
+/// The `format` of run records.
+pub const FORMAT: &str = "pddl-art-run";
+/// The run record version this crate writes.
+pub const VERSION: u32 = 1;
+
+/// Which method ran (the paper's methods and ablations).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// Full PDDL-ART: stage 1 and stage 2.
+    PddlArt,
+    /// Stage 1 only (syntax, feasibility, initial state, plan vs task).
+    Stage1,
+    /// PDDLGen's draft, no checks or corrections.
+    ZeroShot,
+}
+
+impl Method {
+    /// Every method, in the paper's order.
+    pub const ALL: [Method; 3] = [Method::ZeroShot, Method::Stage1, Method::PddlArt];
+
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::PddlArt => "pddl-art",
+            Method::Stage1 => "stage1",
+            Method::ZeroShot => "zero-shot",
+        }
+    }
+
+    /// The method called `name`.
+    pub fn parse(name: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// Which demonstration a run used (a reference, not a copy).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DemoRef {
+    /// The built-in task it is of, if any.
+    pub task: Option<String>,
+    /// The seed it was recorded with, if simulated.
+    pub seed: Option<u64>,
+    /// Its trajectory samples.
+    pub samples: usize,
+    /// Its frames.
+    pub frames: usize,
+}
+
+/// The outcome.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// The final files.
+    pub files: Option<PddlPair>,
+    /// Their plan (empty if there is none).
+    pub plan: Vec<String>,
+    /// The final version's number.
+    pub version: Option<usize>,
+    /// Why the run stopped early, if it did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<String>,
+}
+
+/// A run, recorded.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// [`VERSION`].
+    pub version: u32,
+    /// The method.
+    pub method: Method,
+    /// The provider, as labelled (a scripted provider says it is test data).
+    pub provider: String,
+    /// Correction rounds allowed per check.
+    pub rounds_per_check: usize,
+    /// The task as given.
+    pub task: TaskText,
+    /// The demonstration.
+    pub demo: DemoRef,
+    /// Everything that happened.
+    pub events: Vec<Event>,
+    /// The result.
+    pub result: RunResult,
+}
+
+impl RunRecord {
+    /// The record as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+}

@@ -1,0 +1,70 @@
+//! The built-in offline provider end to end on all six tasks: PDDL-ART with it finds a plan
+//! that, executed in the simulator, meets the task's success criteria (the paper's C), and
+//! the run record stays small (frames referenced, not copied).
+
+#![cfg(not(target_arch = "wasm32"))] // Native tests; see web.rs for wasm.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+
+use pipeline::evaluate::judge;
+use pipeline::event::{Event, Stage};
+use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, TaskText, run};
+
+fn block_on<F: Future>(future: F) -> F::Output {
+    pipeline::ready::now(future).expect("the provider answers at once")
+}
+
+#[test]
+fn the_builtin_provider_does_every_task() {
+    let mut report = Vec::new();
+    for task in sim::builtin_tasks().unwrap() {
+        let demo =
+            demo::record::record_without_images(&task, 0, &demo::Style::human(), 5.0).unwrap();
+        let input = Input {
+            task: TaskText {
+                description: demo.meta.task.description.text(),
+                actions: task.spec.actions.clone(),
+                objects: task.spec.objects.clone(),
+            },
+            demo: &demo,
+            sim_task: Some(&task),
+            start_from: None,
+        };
+        let record = block_on(run(
+            &input,
+            &BuiltinProvider::new(),
+            &NoFrames,
+            &Config::default(),
+            &CancelToken::new(),
+            &mut |_| {},
+        ));
+        let id = &task.spec.id;
+        assert!(record.result.stopped.is_none(), "{id}: {:?}", record.result.stopped);
+        let outcome = judge(&task, &record.result.plan, true, false);
+        assert!(
+            outcome.aligned,
+            "{id}: plan {:?} fails: {:?} {:?}",
+            outcome.plan, outcome.failure, outcome.unmet
+        );
+        for stage in [
+            Stage::Syntax,
+            Stage::Feasibility,
+            Stage::InitialState,
+            Stage::PlanSemantics,
+            Stage::Execution,
+        ] {
+            let passed = record.events.iter().any(
+                |e| matches!(e, Event::StageFinished { stage: s, passed: true, .. } if *s == stage),
+            );
+            assert!(passed, "{id}: {stage:?} did not pass");
+        }
+        let json = record.to_json();
+        assert!(json.len() < 3_000_000, "{id}: the record is {} bytes", json.len());
+        report.push(format!(
+            "{id}: {} steps (expert {}), record {} kB",
+            record.result.plan.len(),
+            task.spec.plan_length,
+            json.len() / 1000
+        ));
+    }
+    eprintln!("{}", report.join("\n"));
+}

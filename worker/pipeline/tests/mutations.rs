@@ -1,0 +1,311 @@
+//! The mutation operators on the built-in provider's induced PDDL of every built-in task
+//! (each applies somewhere, changes the files and undoes exactly), the simulated-mistakes
+//! provider's draft and feedback-only repairs, and the mutation study: every task x every
+//! operator through the full pipeline, which stage caught the mistake first and whether the
+//! final plan meets the task's success criteria. Run with `--nocapture` to see the table.
+
+#![cfg(not(target_arch = "wasm32"))] // Native tests: demos are recorded and plans executed.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+#![allow(clippy::print_stderr)] // The study prints its table.
+
+use std::future::Future;
+use std::task::{Context as TaskContext, Poll, Waker};
+
+use demo::{Demo, Style};
+use pipeline::event::Event;
+use pipeline::mutation::{self, Operator};
+use pipeline::reply::extract_pddl;
+use pipeline::{
+    CancelToken, Check, Config, Input, MistakesProvider, NoFrames, PddlPair, Provider, Question,
+    RunRecord, TaskText, run,
+};
+
+/// Runs a future whose awaits are all ready (the built-in providers never wait).
+fn block_on<F: Future>(future: F) -> F::Output {
+    let mut future = std::pin::pin!(future);
+    let mut cx = TaskContext::from_waker(Waker::noop());
+    loop {
+        if let Poll::Ready(v) = future.as_mut().poll(&mut cx) {
+            return v;
+        }
+    }
+}
+
+struct Fixture {
+    task: sim::Task,
+    demo: Demo,
+    /// The built-in provider's draft, as the pipeline reads it.
+    induced: PddlPair,
+}
+
+/// Every built-in task with a recorded demo (seed 0) and its induced PDDL.
+fn fixtures() -> Vec<Fixture> {
+    let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
+    sim::builtin_tasks()
+        .unwrap()
+        .into_iter()
+        .map(|task| {
+            let rec = demo::record(&task, 0, &Style::human()).unwrap();
+            let d = demo::record::draft(&task, &rec, 1.0);
+            let frames = vec![png.clone(); d.frame_samples.len()];
+            let demo = d.finish(frames).unwrap();
+            let ind = induce::induce(&demo, Some(&task.scene)).unwrap();
+            let text = format!("```pddl\n{}\n```\n```pddl\n{}\n```\n", ind.domain, ind.problem);
+            let induced = extract_pddl(&text, None).unwrap();
+            Fixture { task, demo, induced }
+        })
+        .collect()
+}
+
+fn task_text(f: &Fixture) -> TaskText {
+    TaskText {
+        description: f.demo.meta.task.description.text(),
+        actions: f.task.spec.actions.clone(),
+        objects: f.task.spec.objects.clone(),
+    }
+}
+
+fn go(f: &Fixture, provider: &dyn Provider) -> RunRecord {
+    let input =
+        Input { task: task_text(f), demo: &f.demo, sim_task: Some(&f.task), start_from: None };
+    block_on(run(&input, provider, &NoFrames, &Config::default(), &CancelToken::new(), &mut |_| {}))
+}
+
+/// The check that asked for the first correction.
+fn caught_by(r: &RunRecord) -> Option<Check> {
+    r.events
+        .iter()
+        .find_map(|e| if let Event::Correction { check, .. } = e { Some(*check) } else { None })
+}
+
+/// Whether the final plan executes and meets the task's success criteria.
+fn repaired(f: &Fixture, r: &RunRecord) -> bool {
+    if r.result.plan.is_empty() {
+        return false;
+    }
+    let Some(steps) = r.result.plan.iter().map(|s| sim::Step::parse(s)).collect::<Option<Vec<_>>>()
+    else {
+        return false;
+    };
+    f.task.execute(&steps).is_ok_and(|run| run.failure.is_none() && run.success.success)
+}
+
+fn stage(check: Option<Check>) -> &'static str {
+    match check {
+        None => "none",
+        Some(Check::Syntax) => "syntax",
+        Some(Check::Feasibility) => "feasibility",
+        Some(Check::InitialState) => "initial_state",
+        Some(Check::PlanSemantics) => "plan_semantics",
+        Some(Check::Execution) => "execution",
+        Some(Check::CrossValidation) => "cross_validation",
+        Some(Check::Reply) => "reply",
+    }
+}
+
+#[test]
+fn every_operator_applies_to_a_builtin_task_and_undoes_exactly() {
+    let fixtures = fixtures();
+    for op in Operator::ALL {
+        let mut applied = 0;
+        for f in &fixtures {
+            for seed in 0..4 {
+                let Some((mutated, m)) = mutation::apply(op, &f.induced, seed) else { continue };
+                applied += 1;
+                let id = &f.task.spec.id;
+                assert_eq!(m.operator, op);
+                assert_ne!(mutated, f.induced, "{op} on {id} changed nothing");
+                assert_eq!(
+                    m.undo(&mutated).as_ref(),
+                    Some(&f.induced),
+                    "{op} on {id}: {}",
+                    m.description
+                );
+                assert_eq!(
+                    mutation::apply(op, &f.induced, seed),
+                    Some((mutated, m)),
+                    "{op} is deterministic"
+                );
+            }
+        }
+        assert!(applied > 0, "{op} applies to no built-in task");
+    }
+}
+
+#[test]
+fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
+    let f = fixtures().into_iter().next().unwrap();
+    let provider = MistakesProvider::with_operator(0, Operator::UndeclaredPredicate);
+    assert!(provider.label().contains("simulated mistakes (seed 0"), "{}", provider.label());
+    let scene = Some(&f.task.scene);
+    let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
+    let mut tools =
+        pipeline::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
+    let mut ask = |q: &Question| block_on(provider.ask(q, &mut tools, context)).unwrap().text;
+    let draft = ask(&Question::Generate {
+        task: task_text(&f),
+        keyframes: Vec::new(),
+        previous_error: None,
+    });
+    assert!(
+        draft.starts_with("Simulated mistake (seed 0, `undeclared_predicate`): misspelt"),
+        "{draft}"
+    );
+    let mutated = extract_pddl(&draft, None).unwrap();
+    assert_ne!(mutated, f.induced);
+    let m = provider.pending().pop().unwrap();
+    let correct = |check, feedback: String| Question::Correct {
+        task: task_text(&f),
+        check,
+        domain: mutated.domain.clone(),
+        problem: mutated.problem.clone(),
+        feedback,
+        frames: Vec::new(),
+    };
+    // Feedback that does not point at the mistake: the files come back unchanged.
+    let reply = ask(&correct(Check::Feasibility, "The planner returned the empty plan.".into()));
+    assert!(
+        reply.starts_with(
+            "Simulated correction: nothing in the planning feasibility check feedback"
+        ),
+        "{reply}"
+    );
+    assert_eq!(extract_pddl(&reply, None).unwrap(), mutated);
+    // The checker's own report names the misspelt predicate: the mistake is undone exactly.
+    let report = pipeline::syntax::check(&mutated);
+    assert!(!report.ok);
+    let reply = ask(&correct(Check::Syntax, report.rendered.clone()));
+    assert!(reply.contains("names the undeclared predicate"), "{reply}");
+    assert_eq!(extract_pddl(&reply, None).unwrap(), f.induced);
+    assert!(provider.pending().is_empty());
+    assert_eq!(provider.injected(), [m]);
+}
+
+#[test]
+fn a_seed_chooses_among_the_operators_that_apply() {
+    let f = fixtures().into_iter().nth(1).unwrap();
+    let scene = Some(&f.task.scene);
+    let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
+    let generate =
+        Question::Generate { task: task_text(&f), keyframes: Vec::new(), previous_error: None };
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in 0..16 {
+        let provider = MistakesProvider::new(seed);
+        let mut tools =
+            pipeline::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
+        let draft = block_on(provider.ask(&generate, &mut tools, context)).unwrap().text;
+        let m = provider.injected();
+        assert_eq!(m.len(), 1);
+        assert!(draft.contains(&m[0].description), "the draft says what was injected: {draft}");
+        seen.insert(m[0].operator);
+    }
+    assert!(seen.len() >= 5, "{seen:?}");
+    // A whole run is labelled as simulated in its record.
+    let r = go(&f, &MistakesProvider::new(3));
+    assert!(r.provider.starts_with("builtin, simulated mistakes (seed 3)"), "{}", r.provider);
+}
+
+/// One cell of the study.
+struct Cell {
+    caught: Option<Check>,
+    repaired: bool,
+    /// Whether the provider undid its mistake (from the feedback).
+    undone: bool,
+    description: String,
+}
+
+#[test]
+fn mutation_study() {
+    let fixtures = fixtures();
+    // Every (task, operator) run is independent and deterministic: a few threads share them.
+    let jobs: Vec<(usize, usize)> =
+        (0..fixtures.len()).flat_map(|t| (0..Operator::ALL.len()).map(move |o| (t, o))).collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let workers = std::thread::available_parallelism().map_or(2, |n| n.get()).min(jobs.len());
+    let mut done: Vec<(usize, usize, Option<Cell>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(&(t, o)) = jobs.get(k) else { return out };
+                        let (f, op) = (&fixtures[t], Operator::ALL[o]);
+                        let cell = mutation::apply(op, &f.induced, 0).map(|_| {
+                            let provider = MistakesProvider::with_operator(0, op);
+                            let r = go(f, &provider);
+                            assert!(r.provider.contains("simulated mistakes"));
+                            let description = provider
+                                .injected()
+                                .first()
+                                .map(|m| m.description.clone())
+                                .unwrap_or_default();
+                            let undone = provider.pending().is_empty();
+                            Cell {
+                                caught: caught_by(&r),
+                                repaired: repaired(f, &r),
+                                undone,
+                                description,
+                            }
+                        });
+                        out.push((t, o, cell));
+                    }
+                })
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().unwrap()).collect()
+    });
+    done.sort_by_key(|&(t, o, _)| (t, o));
+    let mut columns: Vec<Vec<Option<Cell>>> = (0..fixtures.len()).map(|_| Vec::new()).collect();
+    for (t, _, cell) in done {
+        columns[t].push(cell);
+    }
+    let ids: Vec<&str> = fixtures.iter().map(|f| f.task.spec.id.as_str()).collect();
+    let mut table =
+        format!("| operator | {} |\n|---|{}\n", ids.join(" | "), "---|".repeat(ids.len()));
+    for (i, op) in Operator::ALL.iter().enumerate() {
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|col| match &col[i] {
+                None => "n/a".to_string(),
+                Some(c) => {
+                    format!("{}, {}", stage(c.caught), if c.repaired { "yes" } else { "no" })
+                }
+            })
+            .collect();
+        table.push_str(&format!("| {op} | {} |\n", cells.join(" | ")));
+    }
+    eprintln!(
+        "\nMutation study (caught by the first correcting check; repaired = the final plan meets the task's success criteria):\n{table}"
+    );
+    for (f, col) in fixtures.iter().zip(&columns) {
+        for (op, cell) in Operator::ALL.iter().zip(col) {
+            if let Some(c) = cell {
+                eprintln!("  {} / {op}: {}", f.task.spec.id, c.description);
+            }
+        }
+    }
+    for (f, col) in fixtures.iter().zip(&columns) {
+        let id = &f.task.spec.id;
+        for (op, cell) in Operator::ALL.iter().zip(col) {
+            let Some(c) = cell else { continue };
+            let what = format!(
+                "{id} / {op}: {} (caught by {}, repaired {})",
+                c.description,
+                stage(c.caught),
+                c.repaired
+            );
+            match op {
+                Operator::SyntaxSlip | Operator::UndeclaredPredicate | Operator::WrongArity => {
+                    assert_eq!(c.caught, Some(Check::Syntax), "{what}");
+                }
+                Operator::TrivialGoal => assert_eq!(c.caught, Some(Check::Feasibility), "{what}"),
+                _ => {}
+            }
+            // Whatever is caught is undone from the feedback, and a mistake no check catches
+            // is one the plan does not suffer from: every final plan does the task.
+            assert_eq!(c.undone, c.caught.is_some(), "{what}");
+            assert!(c.repaired, "{what}");
+        }
+    }
+}
