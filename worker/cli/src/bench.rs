@@ -29,7 +29,7 @@ the file; `#` lines are comments), as ../shared/benchmarks/instances.tsv.";
 #[derive(clap::Args)]
 pub struct BenchArgs {
     /// The instance list (TSV: domain, domain file, problem file).
-    #[arg(required_unless_present = "parse")]
+    #[arg(required_unless_present_any = ["parse", "tasks"])]
     instances: Option<PathBuf>,
     /// Optimal planning (A* with LM-cut; Fast Downward: astar(lmcut())).
     #[arg(long)]
@@ -55,9 +55,46 @@ pub struct BenchArgs {
     /// Measure parser throughput on every `.pddl` file under this folder instead.
     #[arg(long, value_name = "FOLDER", conflicts_with = "instances")]
     parse: Option<PathBuf>,
+    /// Evaluate PDDL-ART and the baselines on these built-in tasks instead (`all`, or ids
+    /// separated by commas): the paper's Table II (F, T, C per task and method).
+    #[arg(long, value_name = "TASKS", conflicts_with_all = ["instances", "parse"])]
+    tasks: Option<String>,
+    /// With --tasks: the methods (`all`, or vlm-plan, vlm-plan-cot, zero-shot, stage1, pddl-art).
+    #[arg(long, value_name = "METHODS", default_value = "all")]
+    methods: String,
+    /// With --tasks: trials per task and method (trial k uses a demo recorded with seed k).
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    trials: usize,
+    /// With --tasks: who answers (`builtin`, a model through the proxy, ...; see `pddl-art run`).
+    #[arg(long, value_name = "P", default_value = "builtin")]
+    provider: String,
+    /// With --tasks: the API root for model providers.
+    #[arg(long, value_name = "URL")]
+    base_url: Option<String>,
+    /// With --tasks: also write results.md, results.csv and results.json here.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// With --tasks: trials run at a time.
+    #[arg(long, value_name = "J", default_value_t = 2)]
+    jobs: usize,
+    /// With --tasks: correction rounds per check.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    rounds: usize,
 }
 
 pub fn run(args: BenchArgs) -> u8 {
+    if let Some(tasks) = &args.tasks {
+        return crate::evaluation::run(&crate::evaluation::EvalArgs {
+            tasks: tasks.clone(),
+            methods: args.methods.clone(),
+            trials: args.trials,
+            provider: args.provider.clone(),
+            base_url: args.base_url.clone(),
+            out: args.out.clone(),
+            jobs: args.jobs,
+            rounds: args.rounds,
+        });
+    }
     if let Some(folder) = &args.parse {
         return bench_parse(folder);
     }

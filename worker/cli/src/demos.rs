@@ -67,40 +67,9 @@ fn record(task_id: &str, seed: u64, out: &Path, fps: f64, style_name: &str) -> u
         Ok(t) => t,
         Err(code) => return code,
     };
-    let Some(style) = Style::named(style_name) else {
-        errln!("error: no style `{style_name}` (styles: human, exact)");
-        return exit::USAGE;
-    };
-    if !(fps.is_finite() && fps > 0.0 && fps <= 30.0) {
-        errln!("error: --fps must be in (0, 30] (the trajectory is sampled at 30 Hz), not {fps}");
-        return exit::USAGE;
-    }
-    let rec = match demo::record(&task, seed, &style) {
-        Ok(r) => r,
-        Err(e) => {
-            errln!("error: {e}");
-            return exit::INTERNAL;
-        }
-    };
-    let draft = demo::record::draft(&task, &rec, fps);
-    let mut frames = match Frames::new(&task.scene) {
-        Ok(f) => f,
-        Err(code) => return code,
-    };
-    let mut pngs = Vec::with_capacity(draft.frame_samples.len());
-    for &k in &draft.frame_samples {
-        let Some(sample) = rec.samples.get(k) else { return exit::INTERNAL };
-        match frames.png(sample) {
-            Ok(png) => pngs.push(png),
-            Err(e) => return render_error(&e),
-        }
-    }
-    let demo = match draft.finish(pngs) {
+    let demo = match record_demo(&task, seed, style_name, fps) {
         Ok(d) => d,
-        Err(e) => {
-            errln!("error: {e}");
-            return exit::INTERNAL;
-        }
+        Err(code) => return code,
     };
     let files = match demo::write::to_files(&demo) {
         Ok(f) => f,
@@ -113,9 +82,37 @@ fn record(task_id: &str, seed: u64, out: &Path, fps: f64, style_name: &str) -> u
         errln!("error: {e}");
         return exit::INPUT_IO;
     }
-    outln!("recorded `{}` (seed {seed}, style {}) to {}", task.spec.id, style.name, out.display());
+    outln!("recorded `{}` (seed {seed}, style {style_name}) to {}", task.spec.id, out.display());
     summary(&demo);
     exit::OK
+}
+
+/// Records `task`'s expert in style `style_name` and renders its frames at `fps`, or
+/// returns the exit code after saying what went wrong.
+pub fn record_demo(task: &sim::Task, seed: u64, style_name: &str, fps: f64) -> Result<Demo, u8> {
+    let Some(style) = Style::named(style_name) else {
+        errln!("error: no style `{style_name}` (styles: human, exact)");
+        return Err(exit::USAGE);
+    };
+    if !(fps.is_finite() && fps > 0.0 && fps <= 30.0) {
+        errln!("error: --fps must be in (0, 30] (the trajectory is sampled at 30 Hz), not {fps}");
+        return Err(exit::USAGE);
+    }
+    let rec = demo::record(task, seed, &style).map_err(|e| {
+        errln!("error: {e}");
+        exit::INTERNAL
+    })?;
+    let draft = demo::record::draft(task, &rec, fps);
+    let mut frames = Frames::new(&task.scene)?;
+    let mut pngs = Vec::with_capacity(draft.frame_samples.len());
+    for &k in &draft.frame_samples {
+        let Some(sample) = rec.samples.get(k) else { return Err(exit::INTERNAL) };
+        pngs.push(frames.png(sample).map_err(|e| render_error(&e))?);
+    }
+    draft.finish(pngs).map_err(|e| {
+        errln!("error: {e}");
+        exit::INTERNAL
+    })
 }
 
 fn check(path: &Path, json: bool) -> u8 {

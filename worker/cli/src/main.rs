@@ -4,11 +4,14 @@
 mod bench;
 mod check;
 mod demos;
+mod evaluation;
 mod exit;
 mod files;
 mod output;
 mod plan;
+mod providers;
 mod render_frame;
+mod run_cmd;
 mod segments;
 mod sim_inputs;
 mod tasks;
@@ -149,6 +152,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Run PDDL-ART on a task or a demo: generate PDDL, check and correct it, and write the
+    /// final files, the plan and the run record.
+    #[command(after_help = exit::TABLE)]
+    Run(run_cmd::RunArgs),
     /// Talk to a vision-language model through the proxy or an OpenAI-compatible server.
     #[command(after_help = vlm::AFTER_HELP)]
     Vlm(vlm::VlmArgs),
@@ -194,6 +201,7 @@ fn main() -> ExitCode {
         Command::Exec { task, plan, json } => tasks::exec(&task, &plan, json),
         Command::Render { source, frame, out } => render_frame::run(&source, frame, &out),
         Command::Match { demo, task, plan, json } => segments::run(&demo, &task, &plan, json),
+        Command::Run(args) => run_cmd::run(args),
         Command::Vlm(args) => vlm::run(args),
     };
     ExitCode::from(code)

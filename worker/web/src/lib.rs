@@ -128,6 +128,60 @@ impl DtwWorkload {
     }
 }
 
+/// An offline PDDL-ART run (built-in provider, full method) of a built-in task on a demo
+/// recorded with `seed`, prepared once so that the caller can time [`OfflineRun::run`]
+/// alone (recording and rendering excluded; the engine has no clock).
+#[wasm_bindgen]
+pub struct OfflineRun {
+    task: sim::Task,
+    demo: demo::Demo,
+}
+
+#[wasm_bindgen]
+impl OfflineRun {
+    /// Records the demo (placeholder frames: the built-in provider reads data, not images).
+    #[wasm_bindgen(constructor)]
+    pub fn new(task_id: &str, seed: u32) -> Result<OfflineRun, String> {
+        let task = sim::builtin_task(task_id).map_err(|e| e.to_string())?;
+        let demo =
+            demo::record::record_without_images(&task, u64::from(seed), &demo::Style::human(), 5.0)
+                .map_err(|e| e.to_string())?;
+        Ok(OfflineRun { task, demo })
+    }
+
+    /// Runs the pipeline: `{"plan", "stopped", "events", "record_bytes"}`.
+    pub fn run(&self) -> String {
+        let input = pipeline::Input {
+            task: pipeline::TaskText {
+                description: self.demo.meta.task.description.text(),
+                actions: self.task.spec.actions.clone(),
+                objects: self.task.spec.objects.clone(),
+            },
+            demo: &self.demo,
+            sim_task: Some(&self.task),
+            start_from: None,
+        };
+        let (provider, config, cancel) = (
+            pipeline::BuiltinProvider::new(),
+            pipeline::Config::default(),
+            pipeline::CancelToken::new(),
+        );
+        let mut sink = |_: &pipeline::Event| {};
+        let future =
+            pipeline::run(&input, &provider, &pipeline::NoFrames, &config, &cancel, &mut sink);
+        let Some(record) = pipeline::ready::now(future) else {
+            return serde_json::json!({ "error": "the built-in provider waited" }).to_string();
+        };
+        serde_json::json!({
+            "plan": record.result.plan,
+            "stopped": record.result.stopped,
+            "events": record.events.len(),
+            "record_bytes": record.to_json().len(),
+        })
+        .to_string()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

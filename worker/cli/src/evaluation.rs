@@ -1,0 +1,327 @@
+//! `pddl-art bench --tasks all --methods all --trials N --provider P`: the paper's Table II.
+//! Each trial records a fresh demonstration (seed = trial number), runs every method on it
+//! and judges the plan in the simulator: F (plan found / sequence executes), T (trivial
+//! plan), C (success criteria met). Per task and averaged, as Markdown (stdout), CSV and
+//! JSON (`--out DIR`), with progress on stderr and `--jobs` trials at a time.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use pipeline::evaluate::{EvalMethod, Score, trial};
+use pipeline::{FrameRef, FrameSource, Input, TaskText};
+
+use crate::exit;
+use crate::output::{errln, outln};
+
+/// What to evaluate.
+pub struct EvalArgs {
+    /// Task ids, or `all`.
+    pub tasks: String,
+    /// Method names, or `all`.
+    pub methods: String,
+    /// Trials per task and method.
+    pub trials: usize,
+    /// The provider.
+    pub provider: String,
+    /// The API root for model providers.
+    pub base_url: Option<String>,
+    /// Where to write results.md, results.csv and results.json.
+    pub out: Option<PathBuf>,
+    /// Trials run at a time.
+    pub jobs: usize,
+    /// Correction rounds per check.
+    pub rounds: usize,
+}
+
+/// Demo frames from the demo (none for execution states: the bench renders nothing for
+/// the built-in provider, which does not look at images).
+struct DemoFrames<'a>(&'a demo::Demo);
+
+impl FrameSource for DemoFrames<'_> {
+    fn png(&self, frame: FrameRef, _execution: Option<&sim::Execution>) -> Option<Vec<u8>> {
+        match frame {
+            FrameRef::Demo { index, .. } => self.0.frames.get(index).map(|f| f.png.clone()),
+            FrameRef::Execution { .. } => None,
+        }
+    }
+}
+
+#[derive(serde::Serialize)]
+struct TrialRow {
+    task: String,
+    method: &'static str,
+    trial: usize,
+    found: bool,
+    trivial: bool,
+    aligned: bool,
+    plan_length: usize,
+    failure: Option<String>,
+    seconds: f64,
+}
+
+/// A demo of `task` with seed `seed`: frames rendered for model providers, a 1x1
+/// placeholder per frame for the built-in one (it reads data, not images).
+fn demo_for(task: &sim::Task, seed: u64, render: bool) -> Result<demo::Demo, String> {
+    if render {
+        return crate::demos::record_demo(task, seed, "human", 5.0)
+            .map_err(|code| format!("recording failed (exit {code})"));
+    }
+    demo::record::record_without_images(task, seed, &demo::Style::human(), 5.0)
+        .map_err(|e| e.to_string())
+}
+
+/// Runs the evaluation.
+pub fn run(args: &EvalArgs) -> u8 {
+    let all_tasks = match sim::builtin_tasks() {
+        Ok(t) => t,
+        Err(e) => {
+            errln!("error: {e}");
+            return exit::INTERNAL;
+        }
+    };
+    let tasks: Vec<sim::Task> = if args.tasks == "all" {
+        all_tasks
+    } else {
+        let mut out = Vec::new();
+        for id in args.tasks.split(',') {
+            match all_tasks.iter().find(|t| t.spec.id == id.trim()) {
+                Some(t) => out.push(t.clone()),
+                None => {
+                    let ids: Vec<&str> = all_tasks.iter().map(|t| t.spec.id.as_str()).collect();
+                    errln!("error: no task `{id}` (tasks: {})", ids.join(", "));
+                    return exit::USAGE;
+                }
+            }
+        }
+        out
+    };
+    let methods: Vec<EvalMethod> = if args.methods == "all" {
+        EvalMethod::ALL.to_vec()
+    } else {
+        let mut out = Vec::new();
+        for name in args.methods.split(',') {
+            match EvalMethod::parse(name.trim()) {
+                Some(m) => out.push(m),
+                None => {
+                    let names: Vec<&str> = EvalMethod::ALL.iter().map(|m| m.name()).collect();
+                    errln!("error: no method `{name}` (methods: {})", names.join(", "));
+                    return exit::USAGE;
+                }
+            }
+        }
+        out
+    };
+    if let Err((code, e)) = crate::providers::provider(&args.provider, args.base_url.as_deref(), 0)
+    {
+        errln!("error: {e}");
+        return code;
+    }
+    let render = !args.provider.starts_with("builtin") && !args.provider.starts_with("scripted:");
+    let jobs: Vec<(usize, usize)> =
+        (0..tasks.len()).flat_map(|t| (0..args.trials).map(move |k| (t, k))).collect();
+    let total = jobs.len() * methods.len();
+    let queue = Mutex::new(jobs.into_iter());
+    let rows: Mutex<Vec<TrialRow>> = Mutex::new(Vec::new());
+    let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
+    let done = Mutex::new(0usize);
+    let start = Instant::now();
+    std::thread::scope(|s| {
+        for _ in 0..args.jobs.max(1) {
+            s.spawn(|| {
+                let Ok(runtime) =
+                    tokio::runtime::Builder::new_current_thread().enable_all().build()
+                else {
+                    return;
+                };
+                loop {
+                    let next = queue.lock().ok().and_then(|mut q| q.next());
+                    let Some((t, k)) = next else { break };
+                    let task = &tasks[t];
+                    let demo = match demo_for(task, k as u64, render) {
+                        Ok(d) => d,
+                        Err(e) => {
+                            if let Ok(mut errs) = errors.lock() {
+                                errs.push(format!("{} trial {k}: {e}", task.spec.id));
+                            }
+                            continue;
+                        }
+                    };
+                    let provider = match crate::providers::provider(
+                        &args.provider,
+                        args.base_url.as_deref(),
+                        k as u64,
+                    ) {
+                        Ok(p) => p,
+                        Err((_, e)) => {
+                            if let Ok(mut errs) = errors.lock() {
+                                errs.push(e);
+                            }
+                            break;
+                        }
+                    };
+                    let input = Input {
+                        task: TaskText {
+                            description: demo.meta.task.description.text(),
+                            actions: demo.meta.task.actions.clone(),
+                            objects: demo.meta.task.objects.clone(),
+                        },
+                        demo: &demo,
+                        sim_task: Some(task),
+                        start_from: None,
+                    };
+                    let frames = DemoFrames(&demo);
+                    for &m in &methods {
+                        let t0 = Instant::now();
+                        let Some(result) = runtime.block_on(trial(
+                            m,
+                            &input,
+                            provider.as_ref(),
+                            &frames,
+                            args.rounds,
+                        )) else {
+                            continue;
+                        };
+                        let o = &result.outcome;
+                        let n = done.lock().map(|mut d| {
+                            *d += 1;
+                            *d
+                        });
+                        errln!(
+                            "[{}/{total}] {} trial {k} {}: F {} T {} C {}",
+                            n.unwrap_or(0),
+                            task.spec.id,
+                            m.name(),
+                            u8::from(o.found),
+                            u8::from(o.trivial),
+                            u8::from(o.aligned)
+                        );
+                        if let Ok(mut r) = rows.lock() {
+                            r.push(TrialRow {
+                                task: task.spec.id.clone(),
+                                method: m.name(),
+                                trial: k,
+                                found: o.found,
+                                trivial: o.trivial,
+                                aligned: o.aligned,
+                                plan_length: o.plan.len(),
+                                failure: o.failure.clone(),
+                                seconds: t0.elapsed().as_secs_f64(),
+                            });
+                        }
+                    }
+                }
+            });
+        }
+    });
+    let elapsed = start.elapsed().as_secs_f64();
+    let errors = errors.into_inner().unwrap_or_default();
+    for e in &errors {
+        errln!("error: {e}");
+    }
+    let mut rows = rows.into_inner().unwrap_or_default();
+    rows.sort_by(|a, b| {
+        (task_order(&tasks, &a.task), a.method, a.trial).cmp(&(
+            task_order(&tasks, &b.task),
+            b.method,
+            b.trial,
+        ))
+    });
+    let table = markdown(&tasks, &methods, &rows, args, elapsed);
+    outln!("{table}");
+    if let Some(dir) = &args.out {
+        if let Err(e) = write_results(dir, &table, &rows) {
+            errln!("error: {e}");
+            return exit::INPUT_IO;
+        }
+        errln!("wrote {}/results.md, results.csv, results.json", dir.display());
+    }
+    if errors.is_empty() { exit::OK } else { exit::INTERNAL }
+}
+
+fn task_order(tasks: &[sim::Task], id: &str) -> usize {
+    tasks.iter().position(|t| t.spec.id == id).unwrap_or(usize::MAX)
+}
+
+fn markdown(
+    tasks: &[sim::Task],
+    methods: &[EvalMethod],
+    rows: &[TrialRow],
+    args: &EvalArgs,
+    elapsed: f64,
+) -> String {
+    let mut scores: BTreeMap<(usize, usize), Score> = BTreeMap::new();
+    for r in rows {
+        let (Some(t), Some(m)) = (
+            tasks.iter().position(|t| t.spec.id == r.task),
+            methods.iter().position(|m| m.name() == r.method),
+        ) else {
+            continue;
+        };
+        let o = pipeline::evaluate::Outcome {
+            found: r.found,
+            trivial: r.trivial,
+            aligned: r.aligned,
+            plan: Vec::new(),
+            failure: None,
+            unmet: Vec::new(),
+        };
+        scores.entry((t, m)).or_default().add(&o);
+    }
+    let mut out = format!(
+        "# PDDL-ART evaluation: {} tasks x {} methods x {} trials, provider `{}`, {} correction round(s) per check, {:.1} s\n\n",
+        tasks.len(),
+        methods.len(),
+        args.trials,
+        args.provider,
+        args.rounds,
+        elapsed
+    );
+    out.push_str("| task | method | F % | T % | C % |\n|---|---|---|---|---|\n");
+    for (t, task) in tasks.iter().enumerate() {
+        for (m, method) in methods.iter().enumerate() {
+            let s = scores.get(&(t, m)).cloned().unwrap_or_default();
+            let [f, tr, c] = s.percentages();
+            out.push_str(&format!(
+                "| {} | {} | {f:.0} | {tr:.0} | {c:.0} |\n",
+                task.spec.id,
+                method.name()
+            ));
+        }
+    }
+    for (m, method) in methods.iter().enumerate() {
+        let mut total = Score::default();
+        for t in 0..tasks.len() {
+            if let Some(s) = scores.get(&(t, m)) {
+                total.trials += s.trials;
+                total.found += s.found;
+                total.trivial += s.trivial;
+                total.aligned += s.aligned;
+            }
+        }
+        let [f, tr, c] = total.percentages();
+        out.push_str(&format!("| **average** | {} | {f:.0} | {tr:.0} | {c:.0} |\n", method.name()));
+    }
+    out
+}
+
+fn write_results(dir: &Path, table: &str, rows: &[TrialRow]) -> Result<(), String> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
+    let w = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).map_err(|e| format!("cannot write `{}`: {e}", p.display()))
+    };
+    w("results.md", table.to_string())?;
+    let mut csv =
+        String::from("task,method,trial,found,trivial,aligned,plan_length,seconds,failure\n");
+    for r in rows {
+        let failure = r.failure.as_deref().unwrap_or("").replace('"', "\"\"");
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{:.3},\"{failure}\"\n",
+            r.task, r.method, r.trial, r.found, r.trivial, r.aligned, r.plan_length, r.seconds
+        ));
+    }
+    w("results.csv", csv)?;
+    w("results.json", serde_json::to_string_pretty(rows).unwrap_or_default())
+}

@@ -1,0 +1,129 @@
+//! `pddl-art run` end to end with scripted fixtures (test data): live progress, the output
+//! files, the run record (labelled as test data), replaying it, and bad input.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+const DOMAIN: &str = include_str!("../../../assets/pddl/engine/domain.pddl");
+const PROBLEM: &str = include_str!("../../../assets/pddl/engine/check-oil.pddl");
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pddl-art")).args(args).output().unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_scripted_run_writes_files_and_a_record_that_replays() {
+    let dir = scratch("run-scripted");
+    let broken = DOMAIN.replace("(inspected ?d))", "(inspectd ?d))");
+    let good = format!("```pddl\n{DOMAIN}\n```\n```pddl\n{PROBLEM}\n```");
+    let ok = "{\"mismatches\": []}";
+    let mut fixtures = vec![
+        serde_json::json!({"stage": "generate", "reply": format!("```pddl\n{broken}\n```\n```pddl\n{PROBLEM}\n```")}),
+        serde_json::json!({"stage": "correct", "reply": good}),
+        serde_json::json!({"stage": "initial_state", "reply": ok}),
+        serde_json::json!({"stage": "plan_semantics", "reply": ok}),
+    ];
+    fixtures
+        .extend((0..5).map(|_| serde_json::json!({"stage": "evaluate_predicates", "reply": ok})));
+    let script = dir.join("fixtures.json");
+    std::fs::write(&script, serde_json::to_string(&fixtures).unwrap()).unwrap();
+    let out = dir.join("out");
+    let provider = format!("scripted:{}", script.display());
+    let o = run(&["run", "check-oil", "--provider", &provider, "--out", out.to_str().unwrap()]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(stderr.contains("with scripted fixtures (test data, not a model)"), "{stderr}");
+    assert!(stderr.contains("correcting the syntax check (round 1)"), "{stderr}");
+    assert!(stderr.contains("[CrossValidation] passed"), "{stderr}");
+    assert!(stdout.starts_with("final version 1: 5 steps\n(move_to dipstick)\n"), "{stdout}");
+    let plan = std::fs::read_to_string(out.join("plan")).unwrap();
+    assert_eq!(plan.lines().last(), Some("; cost = 5 (unit cost)"));
+    assert!(std::fs::read_to_string(out.join("domain.pddl")).unwrap().contains("(inspected ?d)"));
+    assert!(out.join("demo/demo.json").is_file());
+    let record = std::fs::read_to_string(out.join("run.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&record).unwrap();
+    assert_eq!(v["format"], "pddl-art-run");
+    assert_eq!(v["provider"], "scripted fixtures (test data, not a model)");
+
+    // Replaying the record over the recorded demo reproduces it byte for byte.
+    let again = dir.join("again");
+    let replay = format!("replay:{}", out.join("run.json").display());
+    let o = run(&[
+        "run",
+        out.join("demo").to_str().unwrap(),
+        "--provider",
+        &replay,
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(again.join("run.json")).unwrap(), record);
+}
+
+#[test]
+fn bad_providers_and_methods_are_named() {
+    let dir = scratch("run-bad");
+    let out = dir.join("out");
+    let o = run(&["run", "check-oil", "--provider", "nonsense", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(23));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("unknown provider `nonsense`"));
+    let o = run(&["run", "check-oil", "--method", "magic", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(23));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("no method `magic` (methods: pddl-art, stage1, zero-shot)")
+    );
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "[{\"stage\": 3}]").unwrap();
+    let o = run(&[
+        "run",
+        "check-oil",
+        "--provider",
+        &format!("scripted:{}", bad.display()),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(20));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("$[0] needs string fields `stage` and `reply`")
+    );
+}
+
+#[test]
+fn the_offline_bench_prints_table_ii() {
+    let dir = scratch("bench-tasks");
+    let out = dir.join("out");
+    let o = run(&[
+        "bench",
+        "--tasks",
+        "check-oil",
+        "--methods",
+        "vlm-plan,pddl-art",
+        "--trials",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("| check-oil | vlm-plan | 100 | 0 | 100 |"), "{stdout}");
+    assert!(stdout.contains("| check-oil | pddl-art | 100 | 0 | 100 |"), "{stdout}");
+    assert!(stdout.contains("| **average** | pddl-art | 100 | 0 | 100 |"), "{stdout}");
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4, "{csv}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    assert_eq!(json.as_array().unwrap().len(), 4);
+    let o = run(&["bench", "--tasks", "nope", "--trials", "1"]);
+    assert_eq!(o.status.code(), Some(23));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no task `nope`"));
+}
