@@ -10,7 +10,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use pipeline::evaluate::{EvalMethod, Score, trial};
-use pipeline::{FrameRef, FrameSource, Input, TaskText};
+use pipeline::{FrameRef, FrameSource, Input};
 
 use crate::exit;
 use crate::output::{errln, outln};
@@ -161,16 +161,7 @@ pub fn run(args: &EvalArgs) -> u8 {
                             break;
                         }
                     };
-                    let input = Input {
-                        task: TaskText {
-                            description: demo.meta.task.description.text(),
-                            actions: demo.meta.task.actions.clone(),
-                            objects: demo.meta.task.objects.clone(),
-                        },
-                        demo: &demo,
-                        sim_task: Some(task),
-                        start_from: None,
-                    };
+                    let input = Input::new(&demo, Some(task));
                     let frames = DemoFrames(&demo);
                     for &m in &methods {
                         let t0 = Instant::now();

@@ -165,11 +165,7 @@ pub fn run(args: RunArgs) -> u8 {
         _ => None,
     };
     let frames = CliFrames { demo: &demo, renderer };
-    let task_text = TaskText {
-        description: demo.meta.task.description.text(),
-        actions: demo.meta.task.actions.clone(),
-        objects: demo.meta.task.objects.clone(),
-    };
+    let task_text = TaskText::of_demo(&demo);
     let input = Input { task: task_text, demo: &demo, sim_task: task.as_ref(), start_from };
     let config = Config { method, rounds_per_check: args.rounds };
     let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {

@@ -16,20 +16,9 @@ pub fn run(demo_path: &Path, task_id: &str, plan_path: &Path, json: bool) -> u8 
         Ok(d) => d,
         Err(code) => return code,
     };
-    let task = match sim_inputs::task(task_id) {
-        Ok(t) => t,
+    let (task, steps, run) = match sim_inputs::execute(task_id, plan_path) {
+        Ok(x) => x,
         Err(code) => return code,
-    };
-    let steps = match sim_inputs::plan(plan_path) {
-        Ok(s) => s,
-        Err(code) => return code,
-    };
-    let run = match task.execute(&steps) {
-        Ok(r) => r,
-        Err(e) => {
-            errln!("error: the simulation failed (a bug in pddl-art): {e}");
-            return exit::INTERNAL;
-        }
     };
     if run.steps.is_empty() {
         match &run.failure {

@@ -48,6 +48,18 @@ pub fn plan(path: &Path) -> Result<Vec<Step>, u8> {
         .collect())
 }
 
+/// Reads `plan_path` and executes it in task `task_id`'s simulation, or returns the exit
+/// code after saying what went wrong.
+pub fn execute(task_id: &str, plan_path: &Path) -> Result<(Task, Vec<Step>, sim::Execution), u8> {
+    let task = task(task_id)?;
+    let steps = plan(plan_path)?;
+    let run = task.execute(&steps).map_err(|e| {
+        errln!("error: the simulation failed (a bug in pddl-art): {e}");
+        exit::INTERNAL
+    })?;
+    Ok((task, steps, run))
+}
+
 /// The largest demo folder or zip read, bytes.
 const MAX_DEMO_BYTES: u64 = 2 << 30;
 

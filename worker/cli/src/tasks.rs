@@ -57,20 +57,9 @@ pub fn list(json: bool) -> u8 {
 
 /// `pddl-art exec TASK PLAN`.
 pub fn exec(task_id: &str, plan_path: &Path, json: bool) -> u8 {
-    let task = match sim_inputs::task(task_id) {
-        Ok(t) => t,
+    let (task, steps, run) = match sim_inputs::execute(task_id, plan_path) {
+        Ok(x) => x,
         Err(code) => return code,
-    };
-    let steps = match sim_inputs::plan(plan_path) {
-        Ok(s) => s,
-        Err(code) => return code,
-    };
-    let run = match task.execute(&steps) {
-        Ok(r) => r,
-        Err(e) => {
-            errln!("error: the simulation failed (a bug in pddl-art): {e}");
-            return exit::INTERNAL;
-        }
     };
     let code = if run.failure.is_some() {
         exit::STEP_FAILED

@@ -13,7 +13,7 @@ mod native {
     use std::time::Duration;
 
     use criterion::{Criterion, criterion_group};
-    use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, TaskText, run};
+    use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, run};
 
     pub fn bench(c: &mut Criterion) {
         let mut group = c.benchmark_group("offline_run");
@@ -25,16 +25,7 @@ mod native {
             else {
                 continue;
             };
-            let input = Input {
-                task: TaskText {
-                    description: demo.meta.task.description.text(),
-                    actions: task.spec.actions.clone(),
-                    objects: task.spec.objects.clone(),
-                },
-                demo: &demo,
-                sim_task: Some(&task),
-                start_from: None,
-            };
+            let input = Input::new(&demo, Some(&task));
             group.bench_function(id, |b| {
                 b.iter(|| {
                     pipeline::ready::now(run(

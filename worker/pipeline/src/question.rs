@@ -69,6 +69,17 @@ pub struct TaskText {
     pub objects: Vec<String>,
 }
 
+impl TaskText {
+    /// The task as a demo file states it.
+    pub fn of_demo(demo: &demo::Demo) -> TaskText {
+        TaskText {
+            description: demo.meta.task.description.text(),
+            actions: demo.meta.task.actions.clone(),
+            objects: demo.meta.task.objects.clone(),
+        }
+    }
+}
+
 /// One question to a model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "stage", rename_all = "snake_case")]

@@ -45,6 +45,13 @@ pub struct Input<'a> {
     pub start_from: Option<PddlPair>,
 }
 
+impl<'a> Input<'a> {
+    /// A run on `demo` (its own task text), executing plans in `sim_task` if given.
+    pub fn new(demo: &'a Demo, sim_task: Option<&'a sim::Task>) -> Input<'a> {
+        Input { task: TaskText::of_demo(demo), demo, sim_task, start_from: None }
+    }
+}
+
 /// Receives each event as it happens (progress display); the record keeps them all.
 #[cfg(not(target_arch = "wasm32"))]
 pub type EventSink<'a> = &'a mut (dyn FnMut(&Event) + Send);

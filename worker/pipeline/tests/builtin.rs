@@ -7,7 +7,7 @@
 
 use pipeline::evaluate::judge;
 use pipeline::event::{Event, Stage};
-use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, TaskText, run};
+use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, run};
 
 fn block_on<F: Future>(future: F) -> F::Output {
     pipeline::ready::now(future).expect("the provider answers at once")
@@ -19,16 +19,7 @@ fn the_builtin_provider_does_every_task() {
     for task in sim::builtin_tasks().unwrap() {
         let demo =
             demo::record::record_without_images(&task, 0, &demo::Style::human(), 5.0).unwrap();
-        let input = Input {
-            task: TaskText {
-                description: demo.meta.task.description.text(),
-                actions: task.spec.actions.clone(),
-                objects: task.spec.objects.clone(),
-            },
-            demo: &demo,
-            sim_task: Some(&task),
-            start_from: None,
-        };
+        let input = Input::new(&demo, Some(&task));
         let record = block_on(run(
             &input,
             &BuiltinProvider::new(),

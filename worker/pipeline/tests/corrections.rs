@@ -55,11 +55,7 @@ fn fixture() -> Fixture {
 }
 
 fn task_text(f: &Fixture) -> TaskText {
-    TaskText {
-        description: f.demo.meta.task.description.text(),
-        actions: f.task.spec.actions.clone(),
-        objects: f.task.spec.objects.clone(),
-    }
+    TaskText::of_demo(&f.demo)
 }
 
 fn go(f: &Fixture, replies: Vec<(&str, String)>, config: &Config) -> (RunRecord, usize) {

@@ -58,11 +58,7 @@ fn fixtures() -> Vec<Fixture> {
 }
 
 fn task_text(f: &Fixture) -> TaskText {
-    TaskText {
-        description: f.demo.meta.task.description.text(),
-        actions: f.task.spec.actions.clone(),
-        objects: f.task.spec.objects.clone(),
-    }
+    TaskText::of_demo(&f.demo)
 }
 
 fn go(f: &Fixture, provider: &dyn Provider) -> RunRecord {

@@ -64,16 +64,7 @@ fn prompts_carry_frames_and_predicates_use_the_tools() {
     let client = ScriptedClient::new(replies);
     let provider =
         VlmProvider::new(client, "openai/gpt-4o", "openai/gpt-4o (scripted client: test data)");
-    let input = Input {
-        task: TaskText {
-            description: demo.meta.task.description.text(),
-            actions: task.spec.actions.clone(),
-            objects: task.spec.objects.clone(),
-        },
-        demo: &demo,
-        sim_task: Some(&task),
-        start_from: None,
-    };
+    let input = Input::new(&demo, Some(&task));
     let r = block_on(run(
         &input,
         &provider,

@@ -19,16 +19,7 @@ fn block_on<F: Future>(future: F) -> F::Output {
 fn an_offline_run_finds_the_task_and_replays() {
     let task = sim::builtin_task("oil-cap").unwrap();
     let demo = demo::record::record_without_images(&task, 0, &demo::Style::human(), 1.0).unwrap();
-    let input = Input {
-        task: TaskText {
-            description: demo.meta.task.description.text(),
-            actions: task.spec.actions.clone(),
-            objects: task.spec.objects.clone(),
-        },
-        demo: &demo,
-        sim_task: Some(&task),
-        start_from: None,
-    };
+    let input = Input::new(&demo, Some(&task));
     let record = block_on(run(
         &input,
         &BuiltinProvider::new(),

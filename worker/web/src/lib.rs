@@ -151,16 +151,7 @@ impl OfflineRun {
 
     /// Runs the pipeline: `{"plan", "stopped", "events", "record_bytes"}`.
     pub fn run(&self) -> String {
-        let input = pipeline::Input {
-            task: pipeline::TaskText {
-                description: self.demo.meta.task.description.text(),
-                actions: self.task.spec.actions.clone(),
-                objects: self.task.spec.objects.clone(),
-            },
-            demo: &self.demo,
-            sim_task: Some(&self.task),
-            start_from: None,
-        };
+        let input = pipeline::Input::new(&self.demo, Some(&self.task));
         let (provider, config, cancel) = (
             pipeline::BuiltinProvider::new(),
             pipeline::Config::default(),
