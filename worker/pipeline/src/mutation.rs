@@ -535,40 +535,22 @@ impl<'a> Parsed<'a> {
         let mut out = Vec::new();
         for action in &self.domain.actions {
             let Some(pre) = &action.precondition else { continue };
-            let is_and = matches!(pre.kind, ConditionKind::And(_));
+            let in_and = matches!(pre.kind, ConditionKind::And(_));
             for c in conjuncts(pre) {
-                let r = span_range(c.span);
-                let written = squash(&self.text(FileKind::Domain, r.clone()));
-                let change = if is_and {
-                    self.removal(FileKind::Domain, r)
-                } else {
-                    Change { file: FileKind::Domain, range: r, text: "(and)".into() }
-                };
                 let mut atoms = Vec::new();
                 condition_atoms(c, &mut atoms);
-                let predicates: Vec<String> = atoms
-                    .iter()
-                    .map(|a| key(&a.pred))
-                    .collect::<BTreeSet<_>>()
-                    .into_iter()
-                    .collect();
-                let mut related = BTreeSet::new();
-                for p in &predicates {
-                    related.extend(self.actions_changing(p, None));
-                }
-                related.remove(action.name.as_str());
-                out.push(Candidate {
-                    changes: vec![change],
-                    description: format!(
-                        "dropped the precondition `{written}` of `{}`",
-                        action.name
-                    ),
-                    action: Some(action.name.to_string()),
+                let predicates: BTreeSet<String> = atoms.iter().map(|a| key(&a.pred)).collect();
+                // Whoever makes a dropped precondition true is affected by the mistake.
+                let related =
+                    predicates.iter().flat_map(|p| self.actions_changing(p, None)).collect();
+                out.push(self.conjunct_removal(
+                    action,
+                    c.span,
+                    in_and,
+                    "precondition",
                     predicates,
-                    atoms: vec![written],
-                    related_actions: related.into_iter().collect(),
-                    ..Candidate::default()
-                });
+                    related,
+                ));
             }
         }
         out
@@ -578,41 +560,50 @@ impl<'a> Parsed<'a> {
         let mut out = Vec::new();
         for action in &self.domain.actions {
             let Some(eff) = &action.effect else { continue };
-            let is_and = matches!(eff.kind, EffectKind::And(_));
+            let in_and = matches!(eff.kind, EffectKind::And(_));
             for e in effect_conjuncts(eff) {
-                let r = span_range(e.span);
-                let written = squash(&self.text(FileKind::Domain, r.clone()));
-                let change = if is_and {
-                    self.removal(FileKind::Domain, r)
-                } else {
-                    Change { file: FileKind::Domain, range: r, text: "(and)".into() }
-                };
                 let mut atoms = Vec::new();
                 effect_atoms(e, &mut atoms);
-                let predicates: Vec<String> = atoms
-                    .iter()
-                    .filter(|(_, p)| p.is_some())
-                    .map(|(a, _)| key(&a.pred))
-                    .collect::<BTreeSet<_>>()
-                    .into_iter()
-                    .collect();
-                let mut related = BTreeSet::new();
-                for p in &predicates {
-                    related.extend(self.actions_needing(p));
-                }
-                related.remove(action.name.as_str());
-                out.push(Candidate {
-                    changes: vec![change],
-                    description: format!("dropped the effect `{written}` of `{}`", action.name),
-                    action: Some(action.name.to_string()),
-                    predicates,
-                    atoms: vec![written],
-                    related_actions: related.into_iter().collect(),
-                    ..Candidate::default()
-                });
+                let predicates: BTreeSet<String> =
+                    atoms.iter().filter(|(_, p)| p.is_some()).map(|(a, _)| key(&a.pred)).collect();
+                // Whoever needs a dropped effect is affected by the mistake.
+                let related = predicates.iter().flat_map(|p| self.actions_needing(p)).collect();
+                out.push(
+                    self.conjunct_removal(action, e.span, in_and, "effect", predicates, related),
+                );
             }
         }
         out
+    }
+
+    /// The candidate that removes the conjunct at `span` from `action`'s `what`
+    /// (`precondition` or `effect`); a lone conjunct (not in an `and`) becomes `(and)`.
+    fn conjunct_removal(
+        &self,
+        action: &Action,
+        span: pddl::Span,
+        in_and: bool,
+        what: &str,
+        predicates: BTreeSet<String>,
+        mut related: BTreeSet<String>,
+    ) -> Candidate {
+        let r = span_range(span);
+        let written = squash(&self.text(FileKind::Domain, r.clone()));
+        let change = if in_and {
+            self.removal(FileKind::Domain, r)
+        } else {
+            Change { file: FileKind::Domain, range: r, text: "(and)".into() }
+        };
+        related.remove(action.name.as_str());
+        Candidate {
+            changes: vec![change],
+            description: format!("dropped the {what} `{written}` of `{}`", action.name),
+            action: Some(action.name.to_string()),
+            predicates: predicates.into_iter().collect(),
+            atoms: vec![written],
+            related_actions: related.into_iter().collect(),
+            ..Candidate::default()
+        }
     }
 
     /// The types of an object or constant (`object` when untyped or unknown).
