@@ -125,6 +125,7 @@ pub fn run(args: RunArgs) -> u8 {
         };
     // The demo, and the simulated task to execute plans in.
     let from_task = sim::builtin_task(&args.source).is_ok();
+    let mut rendered = true;
     let (demo, task) = if from_task {
         let task = match sim_inputs::task(&args.source) {
             Ok(t) => t,
@@ -132,6 +133,25 @@ pub fn run(args: RunArgs) -> u8 {
         };
         match crate::demos::record_demo(&task, args.seed, "human", 5.0) {
             Ok(d) => (d, Some(task)),
+            // The built-in provider reads the demo's data, not its images: without a
+            // graphics adapter it still runs, and the demo (whose frames would be
+            // placeholders) is not written.
+            Err(exit::RENDER_FAILED) if args.provider.starts_with("builtin") => {
+                let style = demo::Style::human();
+                match demo::record::record_without_images(&task, args.seed, &style, 5.0) {
+                    Ok(d) => {
+                        errln!(
+                            "note: running without frames (the built-in provider does not need them); the demo is not written to the output folder"
+                        );
+                        rendered = false;
+                        (d, Some(task))
+                    }
+                    Err(e) => {
+                        errln!("error: {e}");
+                        return exit::INTERNAL;
+                    }
+                }
+            }
             Err(code) => return code,
         }
     } else {
@@ -192,7 +212,7 @@ pub fn run(args: RunArgs) -> u8 {
         &CancelToken::new(),
         &mut sink,
     ));
-    if let Err(e) = write_outputs(&args.out, &record, from_task.then_some(&demo)) {
+    if let Err(e) = write_outputs(&args.out, &record, (from_task && rendered).then_some(&demo)) {
         errln!("error: {e}");
         return exit::INPUT_IO;
     }
