@@ -59,7 +59,8 @@ pub struct BenchArgs {
     /// separated by commas): the paper's Table II (F, T, C per task and method).
     #[arg(long, value_name = "TASKS", conflicts_with_all = ["instances", "parse"])]
     tasks: Option<String>,
-    /// With --tasks: the methods (`all`, or vlm-plan, vlm-plan-cot, zero-shot, stage1, pddl-art).
+    /// With --tasks: the methods (`all`, or vlm-plan, vlm-plan-cot, nl2plan, zero-shot,
+    /// stage1, pddl-art; methods the provider cannot answer are `n/a`).
     #[arg(long, value_name = "METHODS", default_value = "all")]
     methods: String,
     /// With --tasks: trials per task and method (trial k uses a demo recorded with seed k).

@@ -58,6 +58,8 @@ struct TrialRow {
     aligned: bool,
     plan_length: usize,
     failure: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unanswered: Option<String>,
     seconds: f64,
 }
 
@@ -179,15 +181,23 @@ pub fn run(args: &EvalArgs) -> u8 {
                             *d += 1;
                             *d
                         });
-                        errln!(
-                            "[{}/{total}] {} trial {k} {}: F {} T {} C {}",
-                            n.unwrap_or(0),
-                            task.spec.id,
-                            m.name(),
-                            u8::from(o.found),
-                            u8::from(o.trivial),
-                            u8::from(o.aligned)
-                        );
+                        match &o.unanswered {
+                            Some(why) => errln!(
+                                "[{}/{total}] {} trial {k} {}: n/a ({why})",
+                                n.unwrap_or(0),
+                                task.spec.id,
+                                m.name()
+                            ),
+                            None => errln!(
+                                "[{}/{total}] {} trial {k} {}: F {} T {} C {}",
+                                n.unwrap_or(0),
+                                task.spec.id,
+                                m.name(),
+                                u8::from(o.found),
+                                u8::from(o.trivial),
+                                u8::from(o.aligned)
+                            ),
+                        }
                         if let Ok(mut r) = rows.lock() {
                             r.push(TrialRow {
                                 task: task.spec.id.clone(),
@@ -198,6 +208,7 @@ pub fn run(args: &EvalArgs) -> u8 {
                                 aligned: o.aligned,
                                 plan_length: o.plan.len(),
                                 failure: o.failure.clone(),
+                                unanswered: o.unanswered.clone(),
                                 seconds: t0.elapsed().as_secs_f64(),
                             });
                         }
@@ -257,6 +268,7 @@ fn markdown(
             plan: Vec::new(),
             failure: None,
             unmet: Vec::new(),
+            unanswered: r.unanswered.clone(),
         };
         scores.entry((t, m)).or_default().add(&o);
     }
@@ -273,26 +285,26 @@ fn markdown(
     for (t, task) in tasks.iter().enumerate() {
         for (m, method) in methods.iter().enumerate() {
             let s = scores.get(&(t, m)).cloned().unwrap_or_default();
-            let [f, tr, c] = s.percentages();
-            out.push_str(&format!(
-                "| {} | {} | {f:.0} | {tr:.0} | {c:.0} |\n",
-                task.spec.id,
-                method.name()
-            ));
+            let [f, tr, c] = s.cells();
+            out.push_str(&format!("| {} | {} | {f} | {tr} | {c} |\n", task.spec.id, method.name()));
         }
     }
     for (m, method) in methods.iter().enumerate() {
         let mut total = Score::default();
         for t in 0..tasks.len() {
             if let Some(s) = scores.get(&(t, m)) {
-                total.trials += s.trials;
-                total.found += s.found;
-                total.trivial += s.trivial;
-                total.aligned += s.aligned;
+                total.merge(s);
             }
         }
-        let [f, tr, c] = total.percentages();
-        out.push_str(&format!("| **average** | {} | {f:.0} | {tr:.0} | {c:.0} |\n", method.name()));
+        let [f, tr, c] = total.cells();
+        out.push_str(&format!("| **average** | {} | {f} | {tr} | {c} |\n", method.name()));
+    }
+    let mut declined: Vec<(&str, &str)> =
+        rows.iter().filter_map(|r| r.unanswered.as_deref().map(|why| (r.method, why))).collect();
+    declined.sort();
+    declined.dedup();
+    for (method, why) in declined {
+        out.push_str(&format!("\nn/a ({method}): {why}.\n"));
     }
     out
 }
@@ -304,12 +316,14 @@ fn write_results(dir: &Path, table: &str, rows: &[TrialRow]) -> Result<(), Strin
         std::fs::write(&p, text).map_err(|e| format!("cannot write `{}`: {e}", p.display()))
     };
     w("results.md", table.to_string())?;
-    let mut csv =
-        String::from("task,method,trial,found,trivial,aligned,plan_length,seconds,failure\n");
+    let mut csv = String::from(
+        "task,method,trial,found,trivial,aligned,plan_length,seconds,failure,unanswered\n",
+    );
     for r in rows {
         let failure = r.failure.as_deref().unwrap_or("").replace('"', "\"\"");
+        let unanswered = r.unanswered.as_deref().unwrap_or("").replace('"', "\"\"");
         csv.push_str(&format!(
-            "{},{},{},{},{},{},{},{:.3},\"{failure}\"\n",
+            "{},{},{},{},{},{},{},{:.3},\"{failure}\",\"{unanswered}\"\n",
             r.task, r.method, r.trial, r.found, r.trivial, r.aligned, r.plan_length, r.seconds
         ));
     }

@@ -28,7 +28,8 @@ pub struct RunArgs {
     /// `anthropic/claude-sonnet-4-5` (with --base-url: any OpenAI-compatible server).
     #[arg(long, value_name = "P", default_value = "builtin")]
     provider: String,
-    /// `pddl-art` (both stages), `stage1` (stage 1 only) or `zero-shot` (no checks).
+    /// `pddl-art` (both stages), `stage1` (stage 1 only), `zero-shot` (no checks) or
+    /// `nl2plan` (the text-only NL2PLAN baseline: needs a model provider).
     #[arg(long, value_name = "M", default_value = "pddl-art")]
     method: String,
     /// Check and correct your own draft instead of generating one.
@@ -112,9 +113,20 @@ fn progress(e: &Event) {
 /// Runs `pddl-art run`.
 pub fn run(args: RunArgs) -> u8 {
     let Some(method) = Method::parse(&args.method) else {
-        errln!("error: no method `{}` (methods: pddl-art, stage1, zero-shot)", args.method);
+        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        errln!("error: no method `{}` (methods: {})", args.method, names.join(", "));
         return exit::USAGE;
     };
+    if method == Method::Nl2Plan && args.start_from.is_some() {
+        errln!(
+            "error: --start-from checks your draft with PDDL-ART's stages; NL2PLAN builds its own files (use --method pddl-art or stage1)"
+        );
+        return exit::USAGE;
+    }
+    if method == Method::Nl2Plan && args.provider.starts_with("builtin") {
+        errln!("error: {}", pipeline::builtin::NL2PLAN_DECLINED);
+        return exit::USAGE;
+    }
     let provider: Box<dyn Provider> =
         match crate::providers::provider(&args.provider, args.base_url.as_deref(), args.seed) {
             Ok(p) => p,

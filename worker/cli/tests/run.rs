@@ -80,8 +80,12 @@ fn bad_providers_and_methods_are_named() {
     assert_eq!(o.status.code(), Some(23));
     assert!(
         String::from_utf8_lossy(&o.stderr)
-            .contains("no method `magic` (methods: pddl-art, stage1, zero-shot)")
+            .contains("no method `magic` (methods: nl2plan, zero-shot, stage1, pddl-art)")
     );
+    // NL2PLAN is text only: the built-in provider (which reads the demo) declines it.
+    let o = run(&["run", "check-oil", "--method", "nl2plan", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(23));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("NL2PLAN is a text-only baseline"));
     let bad = dir.join("bad.json");
     std::fs::write(&bad, "[{\"stage\": 3}]").unwrap();
     let o = run(&[
@@ -107,7 +111,7 @@ fn the_offline_bench_prints_table_ii() {
         "--tasks",
         "check-oil",
         "--methods",
-        "vlm-plan,pddl-art",
+        "vlm-plan,nl2plan,pddl-art",
         "--trials",
         "2",
         "--out",
@@ -118,11 +122,13 @@ fn the_offline_bench_prints_table_ii() {
     assert!(stdout.contains("| check-oil | vlm-plan | 100 | 0 | 100 |"), "{stdout}");
     assert!(stdout.contains("| check-oil | pddl-art | 100 | 0 | 100 |"), "{stdout}");
     assert!(stdout.contains("| **average** | pddl-art | 100 | 0 | 100 |"), "{stdout}");
+    assert!(stdout.contains("| check-oil | nl2plan | n/a | n/a | n/a |"), "{stdout}");
+    assert!(stdout.contains("n/a (nl2plan): NL2PLAN is a text-only baseline"), "{stdout}");
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 4, "{csv}");
+    assert_eq!(csv.lines().count(), 1 + 6, "{csv}");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
-    assert_eq!(json.as_array().unwrap().len(), 4);
+    assert_eq!(json.as_array().unwrap().len(), 6);
     let o = run(&["bench", "--tasks", "nope", "--trials", "1"]);
     assert_eq!(o.status.code(), Some(23));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no task `nope`"));

@@ -171,6 +171,9 @@ pub fn execution_as_demo(demo: &Demo, scene: &sim::scene::SceneSpec, run: &sim::
     Demo { meta, trajectory, frames: Vec::new() }
 }
 
+/// Why the built-in provider does not answer NL2PLAN's questions.
+pub const NL2PLAN_DECLINED: &str = "NL2PLAN is a text-only baseline, and the built-in provider answers from the demonstration's data, which NL2PLAN must not see (it has no language model to read the text with): run NL2PLAN with a model provider";
+
 fn sample_of(f: &FrameRef) -> usize {
     match *f {
         FrameRef::Demo { sample, .. } | FrameRef::Execution { sample } => sample,
@@ -210,6 +213,7 @@ impl BuiltinProvider {
                 };
                 Ok(format!("{why}```plan\n{}\n```\n", plan.join("\n")))
             }
+            Question::Nl2Plan { .. } => Err(ProviderError::Unsupported(NL2PLAN_DECLINED.into())),
             Question::EvaluatePredicates { preconditions, effects, demo, execution, .. } => {
                 let (Some(run), Some(scene)) = (context.execution, context.scene) else {
                     return Err(ProviderError::Unsupported("the built-in provider needs the execution and the scene to evaluate predicates".into()));

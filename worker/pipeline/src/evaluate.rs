@@ -1,5 +1,5 @@
-//! The paper's evaluation: the methods (VLM-PLAN, VLM-PLAN with chain of thought, PDDL-ART
-//! zero-shot, stage 1 only, full PDDL-ART) and the metrics of one trial: F (a plan is found;
+//! The paper's evaluation: the methods (VLM-PLAN, VLM-PLAN with chain of thought, NL2PLAN,
+//! PDDL-ART zero-shot, stage 1 only, full PDDL-ART) and the metrics of one trial: F (a plan is found;
 //! for direct plans, the action sequence executes), T (the plan is trivial: empty), C (the
 //! plan, executed in the simulator, meets the task's success criteria; automatic, no human
 //! judgement). The success criteria are used here only, never by the pipeline.
@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cancel::CancelToken;
 use crate::event::Event;
-use crate::provider::{Context, FrameSource, Provider};
+use crate::provider::{Context, FrameSource, Provider, ProviderError};
 use crate::question::{FrameRef, Question};
 use crate::record::{Method, RunRecord};
 use crate::run::{Config, Input, run};
@@ -27,10 +27,11 @@ pub enum EvalMethod {
 }
 
 impl EvalMethod {
-    /// Every method, in the paper's order (NL2PLAN is not implemented yet).
-    pub const ALL: [EvalMethod; 5] = [
+    /// Every method, in the paper's order.
+    pub const ALL: [EvalMethod; 6] = [
         EvalMethod::VlmPlan,
         EvalMethod::VlmPlanCot,
+        EvalMethod::Pddl(Method::Nl2Plan),
         EvalMethod::Pddl(Method::ZeroShot),
         EvalMethod::Pddl(Method::Stage1),
         EvalMethod::Pddl(Method::PddlArt),
@@ -66,6 +67,10 @@ pub struct Outcome {
     pub failure: Option<String>,
     /// The success criteria not met.
     pub unmet: Vec<String>,
+    /// Set when the provider cannot answer this method at all (the built-in provider and
+    /// the text-only NL2PLAN): the trial is not scored, and tables say `n/a`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unanswered: Option<String>,
 }
 
 /// Executes `plan` in `task` and judges it; `found` and `trivial` come from the method.
@@ -90,7 +95,16 @@ pub fn judge(task: &sim::Task, plan: &[String], found: bool, trivial: bool) -> O
         },
     };
     let _ = executes;
-    Outcome { found, trivial, aligned, plan: plan.to_vec(), failure, unmet }
+    Outcome { found, trivial, aligned, plan: plan.to_vec(), failure, unmet, unanswered: None }
+}
+
+/// The provider's refusal, if the first question of a trial was declined as unsupported
+/// (not a failure of the method: the provider cannot run it).
+fn declined(events: &[Event]) -> Option<String> {
+    match events.iter().find(|e| matches!(e, Event::Asked { .. })) {
+        Some(Event::Asked { reply: Err(ProviderError::Unsupported(why)), .. }) => Some(why.clone()),
+        _ => None,
+    }
 }
 
 /// The steps in a direct-plan reply: every `(name arg ...)` whose name is an action.
@@ -182,7 +196,9 @@ pub async fn trial(
                 .unwrap_or_default();
             let mut outcome = judge(task, &plan, false, plan.is_empty() && reply.is_ok());
             outcome.found = !plan.is_empty() && outcome.failure.is_none();
-            Some(TrialRun { outcome, events: vec![Event::Asked { question, reply }], record: None })
+            let events = vec![Event::Asked { question, reply }];
+            outcome.unanswered = declined(&events);
+            Some(TrialRun { outcome, events, record: None })
         }
         EvalMethod::Pddl(m) => {
             let config = Config { method: m, rounds_per_check };
@@ -195,7 +211,8 @@ pub async fn trial(
                 _ => None,
             });
             let plan = record.result.plan.clone();
-            let outcome = judge(task, &plan, !plan.is_empty(), trivial.unwrap_or(false));
+            let mut outcome = judge(task, &plan, !plan.is_empty(), trivial.unwrap_or(false));
+            outcome.unanswered = declined(&record.events);
             Some(TrialRun { outcome, events: Vec::new(), record: Some(record) })
         }
     }
@@ -212,18 +229,43 @@ pub struct Score {
     pub trivial: usize,
     /// Trials whose plan meets the success criteria.
     pub aligned: usize,
+    /// Trials the provider could not answer (not in the other counts).
+    #[serde(default)]
+    pub unanswered: usize,
 }
 
 impl Score {
     /// Adds a trial.
     pub fn add(&mut self, o: &Outcome) {
+        if o.unanswered.is_some() {
+            self.unanswered += 1;
+            return;
+        }
         self.trials += 1;
         self.found += usize::from(o.found);
         self.trivial += usize::from(o.trivial);
         self.aligned += usize::from(o.aligned);
     }
 
-    /// F, T and C as percentages.
+    /// Adds another score's counts.
+    pub fn merge(&mut self, other: &Score) {
+        self.trials += other.trials;
+        self.found += other.found;
+        self.trivial += other.trivial;
+        self.aligned += other.aligned;
+        self.unanswered += other.unanswered;
+    }
+
+    /// F, T and C in a table's cells: percentages of the scored trials, `n/a` for every
+    /// cell when the provider answered none.
+    pub fn cells(&self) -> [String; 3] {
+        if self.trials == 0 && self.unanswered > 0 {
+            return ["n/a".into(), "n/a".into(), "n/a".into()];
+        }
+        self.percentages().map(|p| format!("{p:.0}"))
+    }
+
+    /// F, T and C as percentages of the scored trials.
     pub fn percentages(&self) -> [f64; 3] {
         let pct =
             |n: usize| if self.trials == 0 { 0.0 } else { 100.0 * n as f64 / self.trials as f64 };

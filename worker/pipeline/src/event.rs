@@ -28,6 +28,21 @@ pub enum Stage {
     Execution,
     /// Per-action DTW and predicate cross-validation.
     CrossValidation,
+    /// NL2PLAN: type extraction.
+    #[serde(rename = "nl2plan_types")]
+    Nl2PlanTypes,
+    /// NL2PLAN: hierarchy construction.
+    #[serde(rename = "nl2plan_hierarchy")]
+    Nl2PlanHierarchy,
+    /// NL2PLAN: action extraction.
+    #[serde(rename = "nl2plan_actions")]
+    Nl2PlanActions,
+    /// NL2PLAN: action construction (every action).
+    #[serde(rename = "nl2plan_action_construction")]
+    Nl2PlanActionConstruction,
+    /// NL2PLAN: task extraction.
+    #[serde(rename = "nl2plan_task")]
+    Nl2PlanTask,
 }
 
 /// One thing that happened.

@@ -24,6 +24,7 @@ pub mod execution;
 pub mod feasibility;
 pub mod mistakes;
 pub mod mutation;
+pub mod nl2plan;
 pub mod provider;
 pub mod question;
 pub mod ready;

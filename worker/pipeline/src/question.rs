@@ -5,6 +5,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::nl2plan::{Known, Nl2PlanStage, Nl2PlanStep};
+
 /// A frame: of the demonstration (`frames/NNNNNN.png`) or of the current execution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "of", rename_all = "snake_case")]
@@ -154,6 +156,19 @@ pub enum Question {
         /// The execution frames before and after the action.
         execution: [FrameRef; 2],
     },
+    /// The NL2PLAN baseline (text only): one of its model stages, at one step of its
+    /// answer-criticise-revise loop.
+    #[serde(rename = "nl2plan")]
+    Nl2Plan {
+        /// The task.
+        task: TaskText,
+        /// Which stage.
+        nl2plan: Nl2PlanStage,
+        /// The earlier stages' results.
+        known: Vec<Known>,
+        /// Draft, feedback or revision.
+        step: Nl2PlanStep,
+    },
 }
 
 impl Question {
@@ -166,6 +181,8 @@ impl Question {
             Question::InitialState { .. } => "initial_state",
             Question::PlanSemantics { .. } => "plan_semantics",
             Question::EvaluatePredicates { .. } => "evaluate_predicates",
+            Question::Nl2Plan { step: Nl2PlanStep::Feedback { .. }, .. } => "nl2plan_feedback",
+            Question::Nl2Plan { nl2plan, .. } => nl2plan.name(),
         }
     }
 }

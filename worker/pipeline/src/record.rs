@@ -22,11 +22,15 @@ pub enum Method {
     Stage1,
     /// PDDLGen's draft, no checks or corrections.
     ZeroShot,
+    /// The NL2PLAN baseline: text only, its own five model stages, then our planner.
+    #[serde(rename = "nl2plan")]
+    Nl2Plan,
 }
 
 impl Method {
     /// Every method, in the paper's order.
-    pub const ALL: [Method; 3] = [Method::ZeroShot, Method::Stage1, Method::PddlArt];
+    pub const ALL: [Method; 4] =
+        [Method::Nl2Plan, Method::ZeroShot, Method::Stage1, Method::PddlArt];
 
     /// Its name on the command line.
     pub fn name(self) -> &'static str {
@@ -34,6 +38,7 @@ impl Method {
             Method::PddlArt => "pddl-art",
             Method::Stage1 => "stage1",
             Method::ZeroShot => "zero-shot",
+            Method::Nl2Plan => "nl2plan",
         }
     }
 

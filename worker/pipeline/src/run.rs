@@ -18,6 +18,8 @@ use crate::tools::Tools;
 use crate::version::History;
 use crate::{cross_validation, execution, feasibility, syntax};
 
+mod nl2plan;
+
 /// How to run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
@@ -187,6 +189,9 @@ impl Runner<'_, '_> {
     }
 
     async fn all(&mut self) -> Result<(), Stop> {
+        if self.config.method == Method::Nl2Plan {
+            return self.nl2plan().await;
+        }
         self.generate().await?;
         if self.config.method == Method::ZeroShot {
             // No checks, no corrections: just the planner's verdict, for evaluation.

@@ -5,6 +5,7 @@
 
 use vlm::{BoxFuture, ChatRequest, ImageType, Message, Part, Role, ToolSet, VlmClient, run_tools};
 
+use crate::nl2plan::{Known, Nl2PlanStage, Nl2PlanStep};
 use crate::provider::{Context, Provider, ProviderError, Reply, ToolCall};
 use crate::question::{FrameRef, Question, TaskText};
 use crate::tools;
@@ -16,6 +17,12 @@ const INITIAL_STATE: &str = include_str!("../../../assets/prompts/initial_state.
 const PLAN_SEMANTICS: &str = include_str!("../../../assets/prompts/plan_semantics.md");
 const DIRECT_PLAN: &str = include_str!("../../../assets/prompts/direct_plan.md");
 const EVALUATE_PREDICATES: &str = include_str!("../../../assets/prompts/evaluate_predicates.md");
+const NL2PLAN_TYPES: &str = include_str!("../../../assets/prompts/nl2plan_types.md");
+const NL2PLAN_HIERARCHY: &str = include_str!("../../../assets/prompts/nl2plan_hierarchy.md");
+const NL2PLAN_ACTIONS: &str = include_str!("../../../assets/prompts/nl2plan_actions.md");
+const NL2PLAN_ACTION: &str = include_str!("../../../assets/prompts/nl2plan_action.md");
+const NL2PLAN_TASK: &str = include_str!("../../../assets/prompts/nl2plan_task.md");
+const NL2PLAN_FEEDBACK: &str = include_str!("../../../assets/prompts/nl2plan_feedback.md");
 
 /// The most model replies one predicate evaluation may take (tool rounds included).
 pub const MAX_TOOL_ROUNDS: usize = 8;
@@ -134,7 +141,46 @@ pub fn prompt(question: &Question) -> (String, Vec<FrameRef>) {
             ]);
             (fill(EVALUATE_PREDICATES, &v), vec![demo[0], demo[1], execution[0], execution[1]])
         }
+        Question::Nl2Plan { task, nl2plan, known, step } => {
+            // Text only: NL2PLAN never sees a frame.
+            let mut v = task_values(task);
+            v.push(("known", known_text(known)));
+            let template = match (step, nl2plan) {
+                (Nl2PlanStep::Feedback { draft }, stage) => {
+                    v.push(("what", stage.describe()));
+                    v.push(("draft", draft.clone()));
+                    NL2PLAN_FEEDBACK
+                }
+                (_, Nl2PlanStage::Types) => NL2PLAN_TYPES,
+                (_, Nl2PlanStage::Hierarchy) => NL2PLAN_HIERARCHY,
+                (_, Nl2PlanStage::Actions) => NL2PLAN_ACTIONS,
+                (_, Nl2PlanStage::Action { action }) => {
+                    v.push(("action", action.clone()));
+                    NL2PLAN_ACTION
+                }
+                (_, Nl2PlanStage::Task) => NL2PLAN_TASK,
+            };
+            let revision = match step {
+                Nl2PlanStep::Revise { draft, feedback } => format!(
+                    "\nYour previous answer was:\n{draft}\n\nIt has these issues:\n- {}\n\nGive the corrected answer in the same contract.\n",
+                    feedback.join("\n- ")
+                ),
+                _ => String::new(),
+            };
+            v.push(("revision", revision));
+            (fill(template, &v), Vec::new())
+        }
     }
+}
+
+/// The earlier stages' results as prompt sections.
+fn known_text(known: &[Known]) -> String {
+    known.iter().map(|k| format!("\n{}:\n{}\n", capitalise(&k.name), k.text)).collect()
+}
+
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next().map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
 }
 
 fn list(atoms: &[String]) -> String {
@@ -247,4 +293,45 @@ fn tool_calls(messages: &[Message]) -> Vec<ToolCall> {
         }
     }
     calls.into_iter().map(|(_, c)| c).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn task() -> TaskText {
+        TaskText {
+            description: "Put the cup on the shelf.".into(),
+            actions: vec!["grasp".into(), "place".into()],
+            objects: vec!["cup".into()],
+        }
+    }
+
+    #[test]
+    fn nl2plan_prompts_are_text_only_and_carry_the_loop() {
+        let known = vec![Known { name: "type hierarchy".into(), text: "item - object".into() }];
+        let ask = |nl2plan: Nl2PlanStage, step: Nl2PlanStep| {
+            prompt(&Question::Nl2Plan { task: task(), nl2plan, known: known.clone(), step })
+        };
+        let (text, frames) =
+            ask(Nl2PlanStage::Action { action: "place".into() }, Nl2PlanStep::Draft);
+        assert!(frames.is_empty());
+        assert!(text.contains("nl2plan_action, version 1"));
+        assert!(text.contains("`place`") && text.contains("Type hierarchy:\nitem - object"));
+        assert!(!text.contains("{{"), "every placeholder is filled: {text}");
+        let (text, _) = ask(
+            Nl2PlanStage::Types,
+            Nl2PlanStep::Revise {
+                draft: "{\"cup\": \"x\"}".into(),
+                feedback: vec!["`cup` is an object, not a type".into()],
+            },
+        );
+        assert!(text.contains("Your previous answer was:\n{\"cup\": \"x\"}"));
+        assert!(text.contains("- `cup` is an object, not a type"));
+        let (text, frames) =
+            ask(Nl2PlanStage::Task, Nl2PlanStep::Feedback { draft: "(define (problem p))".into() });
+        assert!(frames.is_empty());
+        assert!(text.contains("nl2plan_feedback") && text.contains("the PDDL problem"));
+        assert!(text.contains("(define (problem p))") && !text.contains("{{"));
+    }
 }
