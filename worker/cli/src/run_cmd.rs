@@ -44,6 +44,10 @@ pub struct RunArgs {
     /// Correction rounds per check (the paper: 1).
     #[arg(long, value_name = "N", default_value_t = 1)]
     rounds: usize,
+    /// Predicate evaluations (stage 2) in flight at once; 1 asks them one after another.
+    #[arg(long, value_name = "N", default_value_t = pipeline::run::DEFAULT_CONCURRENCY,
+          value_parser = clap::value_parser!(usize))]
+    concurrency: usize,
     /// The API root for model providers (default: the pddl-art proxy on loopback).
     #[arg(long, value_name = "URL")]
     base_url: Option<String>,
@@ -199,7 +203,7 @@ pub fn run(args: RunArgs) -> u8 {
     let frames = CliFrames { demo: &demo, renderer };
     let task_text = TaskText::of_demo(&demo);
     let input = Input { task: task_text, demo: &demo, sim_task: task.as_ref(), start_from };
-    let config = Config { method, rounds_per_check: args.rounds };
+    let config = Config { method, rounds_per_check: args.rounds, concurrency: args.concurrency };
     let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
         Ok(r) => r,
         Err(e) => {

@@ -201,7 +201,7 @@ pub async fn trial(
             Some(TrialRun { outcome, events, record: None })
         }
         EvalMethod::Pddl(m) => {
-            let config = Config { method: m, rounds_per_check };
+            let config = Config { method: m, rounds_per_check, ..Config::default() };
             let record =
                 run(input, provider, frames, &config, &CancelToken::new(), &mut |_| {}).await;
             let trivial = record.events.iter().rev().find_map(|e| match e {

@@ -22,6 +22,7 @@ pub mod evaluate;
 pub mod event;
 pub mod execution;
 pub mod feasibility;
+pub mod join;
 pub mod mistakes;
 pub mod mutation;
 pub mod nl2plan;

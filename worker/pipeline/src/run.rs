@@ -20,6 +20,9 @@ use crate::{cross_validation, execution, feasibility, syntax};
 
 mod nl2plan;
 
+/// Predicate evaluations in flight at once, unless configured otherwise.
+pub const DEFAULT_CONCURRENCY: usize = 4;
+
 /// How to run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
@@ -27,11 +30,15 @@ pub struct Config {
     pub method: Method,
     /// Correction rounds per check (the paper: 1).
     pub rounds_per_check: usize,
+    /// Predicate evaluations of different steps in flight at once (1: one after another,
+    /// as the paper's loop; more saves wall time with a remote model, at the cost of
+    /// answers past the first mismatch, which are recorded but unused).
+    pub concurrency: usize,
 }
 
 impl Default for Config {
     fn default() -> Config {
-        Config { method: Method::PddlArt, rounds_per_check: 1 }
+        Config { method: Method::PddlArt, rounds_per_check: 1, concurrency: DEFAULT_CONCURRENCY }
     }
 }
 
@@ -186,6 +193,41 @@ impl Runner<'_, '_> {
         self.emit(Event::Asked { question, reply });
         self.check_cancel()?;
         Ok(text)
+    }
+
+    /// Asks several questions at once (bounded by the caller), records each exchange in the
+    /// questions' order, and returns the reply texts in that order.
+    async fn ask_all(&mut self, questions: Vec<Question>) -> Result<Vec<Option<String>>, Stop> {
+        self.check_cancel()?;
+        let replies: Vec<Result<Reply, _>> = {
+            let scene = self.input.sim_task.map(|t| &t.scene);
+            let mut tools: Vec<Tools<'_>> = questions
+                .iter()
+                .map(|_| Tools {
+                    demo: self.input.demo,
+                    execution: self.execution.as_ref(),
+                    scene,
+                    symbolic: self.symbolic.as_ref(),
+                })
+                .collect();
+            let context = self.context();
+            let futures = questions
+                .iter()
+                .zip(tools.iter_mut())
+                .map(|(q, t)| {
+                    let t: &mut dyn ToolSet = t;
+                    self.provider.ask(q, t, context)
+                })
+                .collect();
+            crate::join::all(futures).await
+        };
+        let mut texts = Vec::new();
+        for (question, reply) in questions.into_iter().zip(replies) {
+            texts.push(reply.as_ref().ok().map(|r| r.text.clone()));
+            self.emit(Event::Asked { question, reply });
+        }
+        self.check_cancel()?;
+        Ok(texts)
     }
 
     async fn all(&mut self) -> Result<(), Stop> {
@@ -613,69 +655,80 @@ impl Runner<'_, '_> {
                 return Ok(());
             }
         };
-        for (k, (segment, question)) in pairs.into_iter().enumerate() {
-            let step = k + 1;
-            let cost = segment.cost_per_sample;
-            self.emit(Event::Segment { step, segment });
-            if cost > cross_validation::MAX_MATCH_COST {
-                // No demo segment moves like this step: nothing to cross-validate it against.
-                let version = self.version();
-                self.emit(Event::Unmatched { step, version, cost_per_sample: cost });
-                continue;
-            }
-            let frames = match &question {
-                Question::EvaluatePredicates { demo, execution, .. } => {
-                    vec![demo[0], demo[1], execution[0], execution[1]]
-                }
-                _ => Vec::new(),
-            };
-            let action = match &question {
-                Question::EvaluatePredicates { action, .. } => action.clone(),
-                _ => String::new(),
-            };
-            let Some(text) = self.ask(question).await? else { continue };
-            let version = self.version();
-            let mismatches = match extract_verdict(&text) {
-                Ok(v) => v.mismatches,
-                Err(e) => {
-                    self.emit(Event::UnusableReply { reason: e.to_string() });
+        // Steps are evaluated `concurrency` at a time; the answers are handled in step order
+        // and the first mismatch is corrected (Algorithm 1's `break`): answers after it in
+        // the same batch are recorded but not used.
+        let mut steps = pairs.into_iter().enumerate().peekable();
+        while steps.peek().is_some() {
+            let mut batch = Vec::new();
+            while batch.len() < self.config.concurrency.max(1) {
+                let Some((k, (segment, question))) = steps.next() else { break };
+                let step = k + 1;
+                let cost = segment.cost_per_sample;
+                self.emit(Event::Segment { step, segment });
+                if cost > cross_validation::MAX_MATCH_COST {
+                    // No demo segment moves like this step: nothing to cross-validate it
+                    // against.
+                    let version = self.version();
+                    self.emit(Event::Unmatched { step, version, cost_per_sample: cost });
                     continue;
                 }
-            };
-            self.emit(Event::Verdict {
-                stage: Stage::CrossValidation,
-                version,
-                step: Some(step),
-                mismatches: mismatches.clone(),
-            });
-            if mismatches.is_empty() {
-                continue;
+                batch.push((k, question));
             }
-            if self.config.rounds_per_check == 0 {
-                break;
-            }
-            let prefix = self.plan.iter().take(k).cloned().collect::<Vec<_>>().join(" ");
-            let feedback = format!(
-                "Cross-validating step {step}, `{action}`, against the demonstration found predicates whose values differ between the demonstration and the execution:\n- {}\nThe steps before it: {}.",
-                mismatches.join("\n- "),
-                if prefix.is_empty() { "none" } else { &prefix }
-            );
-            if self.correct(Check::CrossValidation, 1, feedback, frames).await?
-                && !self.recheck()?
-            {
+            let questions: Vec<Question> = batch.iter().map(|(_, q)| q.clone()).collect();
+            let answers = self.ask_all(questions).await?;
+            for ((k, question), text) in batch.into_iter().zip(answers) {
+                let step = k + 1;
+                let Some(text) = text else { continue };
+                let version = self.version();
+                let mismatches = match extract_verdict(&text) {
+                    Ok(v) => v.mismatches,
+                    Err(e) => {
+                        self.emit(Event::UnusableReply { reason: e.to_string() });
+                        continue;
+                    }
+                };
+                self.emit(Event::Verdict {
+                    stage: Stage::CrossValidation,
+                    version,
+                    step: Some(step),
+                    mismatches: mismatches.clone(),
+                });
+                if mismatches.is_empty() {
+                    continue;
+                }
+                if self.config.rounds_per_check == 0 {
+                    break;
+                }
+                let Question::EvaluatePredicates { demo, execution, action, .. } = question else {
+                    continue;
+                };
+                let frames = vec![demo[0], demo[1], execution[0], execution[1]];
+                let prefix = self.plan.iter().take(k).cloned().collect::<Vec<_>>().join(" ");
+                let feedback = format!(
+                    "Cross-validating step {step}, `{action}`, against the demonstration found predicates whose values differ between the demonstration and the execution:\n- {}\nThe steps before it: {}.",
+                    mismatches.join("\n- "),
+                    if prefix.is_empty() { "none" } else { &prefix }
+                );
+                if self.correct(Check::CrossValidation, 1, feedback, frames).await?
+                    && !self.recheck()?
+                {
+                    self.emit(Event::StageFinished {
+                        stage: Stage::CrossValidation,
+                        passed: false,
+                        note: "the correction left no plan".into(),
+                    });
+                    return Err(Stop::Reason(
+                        "the cross-validation correction left no plan".into(),
+                    ));
+                }
                 self.emit(Event::StageFinished {
                     stage: Stage::CrossValidation,
                     passed: false,
-                    note: "the correction left no plan".into(),
+                    note: format!("corrected after step {step}"),
                 });
-                return Err(Stop::Reason("the cross-validation correction left no plan".into()));
+                return Ok(());
             }
-            self.emit(Event::StageFinished {
-                stage: Stage::CrossValidation,
-                passed: false,
-                note: format!("corrected after step {step}"),
-            });
-            return Ok(());
         }
         self.emit(Event::StageFinished {
             stage: Stage::CrossValidation,

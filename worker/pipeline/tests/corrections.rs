@@ -279,13 +279,122 @@ fn a_predicate_mismatch_is_corrected_and_ends_the_run() {
             .into(),
     ));
     replies.push(("correct", good()));
-    let (r, left) = go(&f, replies, &Config::default());
+    // One question at a time, as the paper's loop: nothing is asked after the mismatch.
+    let (r, left) = go(&f, replies, &Config { concurrency: 1, ..Config::default() });
     assert_eq!(left, 0);
     assert_eq!(corrections(&r), [Check::CrossValidation]);
     let feedback = correct_feedback(&r, 0);
     assert!(feedback.starts_with("Cross-validating step 2, `(grasp dipstick)`"), "{feedback}");
     assert!(feedback.contains("The steps before it: (move_to dipstick)."), "{feedback}");
     assert_eq!(r.result.version, Some(1));
+}
+
+/// Answers like `inner`, each answer `delay` polls late, counting the answers in flight.
+struct Slow<P> {
+    inner: P,
+    delay: usize,
+    in_flight: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    most: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl<P: pipeline::Provider> pipeline::Provider for Slow<P> {
+    fn label(&self) -> String {
+        self.inner.label()
+    }
+
+    fn ask<'a>(
+        &'a self,
+        question: &'a pipeline::Question,
+        tools: &'a mut dyn vlm::ToolSet,
+        context: pipeline::Context<'a>,
+    ) -> vlm::BoxFuture<'a, Result<pipeline::Reply, pipeline::ProviderError>> {
+        use std::sync::atomic::Ordering::SeqCst;
+        let answer = self.inner.ask(question, tools, context);
+        Box::pin(async move {
+            let now = self.in_flight.fetch_add(1, SeqCst) + 1;
+            self.most.fetch_max(now, SeqCst);
+            let mut waits = self.delay;
+            std::future::poll_fn(|cx| {
+                if waits == 0 {
+                    return std::task::Poll::Ready(());
+                }
+                waits -= 1;
+                cx.waker().wake_by_ref();
+                std::task::Poll::Pending
+            })
+            .await;
+            let reply = answer.await;
+            self.in_flight.fetch_sub(1, SeqCst);
+            reply
+        })
+    }
+}
+
+/// Polls `future` to the end (its futures wake themselves).
+fn spin<F: Future>(future: F) -> F::Output {
+    let mut future = std::pin::pin!(future);
+    let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+    loop {
+        if let std::task::Poll::Ready(v) = future.as_mut().poll(&mut cx) {
+            return v;
+        }
+    }
+}
+
+#[test]
+fn predicate_evaluations_run_concurrently_bounded_and_in_step_order() {
+    let f = fixture();
+    let mismatch =
+        "{\"mismatches\": [\"(holding dipstick) after: true in execution, false in the demo\"]}";
+    for concurrency in [1, 2, 4, 8] {
+        let mut replies =
+            vec![("generate", good()), ("initial_state", OK.into()), ("plan_semantics", OK.into())];
+        // Step 2 mismatches; with a batch of n, steps up to n are asked before it is read.
+        let asked = concurrency.clamp(2, 5);
+        for k in 1..=asked {
+            replies.push(("evaluate_predicates", if k == 2 { mismatch.into() } else { OK.into() }));
+        }
+        replies.push(("correct", good()));
+        let most = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let provider = Slow {
+            inner: ScriptedProvider::new(replies),
+            delay: 3,
+            in_flight: Default::default(),
+            most: most.clone(),
+        };
+        let input =
+            Input { task: task_text(&f), demo: &f.demo, sim_task: Some(&f.task), start_from: None };
+        let config = Config { concurrency, ..Config::default() };
+        let r = spin(run(&input, &provider, &NoFrames, &config, &CancelToken::new(), &mut |_| {}));
+        assert_eq!(provider.inner.remaining(), 0, "concurrency {concurrency}");
+        assert_eq!(most.load(std::sync::atomic::Ordering::SeqCst), concurrency.min(5));
+        assert_eq!(corrections(&r), [Check::CrossValidation], "concurrency {concurrency}");
+        assert!(correct_feedback(&r, 0).starts_with("Cross-validating step 2,"));
+        // Asked in step order, whatever finished first; verdicts stop at the mismatch.
+        let steps: Vec<usize> = r
+            .events
+            .iter()
+            .filter_map(|e| match e {
+                Event::Asked {
+                    question: pipeline::Question::EvaluatePredicates { step, .. },
+                    ..
+                } => Some(*step),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(steps, (1..=asked).collect::<Vec<_>>(), "concurrency {concurrency}");
+        let verdicts = r
+            .events
+            .iter()
+            .filter(|e| matches!(e, Event::Verdict { stage: Stage::CrossValidation, .. }))
+            .count();
+        assert_eq!(verdicts, 2);
+        // The record replays byte for byte at the same concurrency.
+        let replay = ReplayProvider::new(&r);
+        let again =
+            block_on(run(&input, &replay, &NoFrames, &config, &CancelToken::new(), &mut |_| {}));
+        assert_eq!(again.to_json(), r.to_json());
+    }
 }
 
 #[test]

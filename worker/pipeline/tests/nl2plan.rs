@@ -33,7 +33,7 @@ fn fixture() -> (sim::Task, Demo) {
 }
 
 fn config() -> Config {
-    Config { method: Method::Nl2Plan, rounds_per_check: 1 }
+    Config { method: Method::Nl2Plan, ..Config::default() }
 }
 
 fn go(task: &sim::Task, demo: &Demo, replies: Vec<(&str, String)>) -> (RunRecord, usize) {

@@ -69,7 +69,7 @@ fn prompts_carry_frames_and_predicates_use_the_tools() {
         &input,
         &provider,
         &Frames(png),
-        &Config { method: Method::PddlArt, rounds_per_check: 1 },
+        &Config { method: Method::PddlArt, ..Config::default() },
         &CancelToken::new(),
         &mut |_| {},
     ));
