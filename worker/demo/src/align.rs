@@ -17,6 +17,15 @@ use crate::format::{Demo, PoseRecord, TrajectoryPoint};
 /// the best one after it.
 pub const OUT_OF_ORDER_GAIN: f32 = 0.5;
 
+/// The largest DTW cost per sample (metres-equivalent) of a match that counts: above it no
+/// demonstrated motion resembles the executed step. Matches of the same action in styled
+/// demos cost 0.002 to 0.04.
+pub const MAX_MATCH_COST: f64 = 0.1;
+
+/// The shortest step (in samples) whose second half alone is searched for when the whole
+/// step matches nothing.
+const MIN_TAIL_QUERY: usize = 8;
+
 /// Where one executed step matched in the demonstration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Segment {
@@ -33,6 +42,11 @@ pub struct Segment {
     pub demo_t_s: [f64; 2],
     /// The DTW cost per query sample (metres-equivalent; lower is closer).
     pub cost_per_sample: f64,
+    /// Set when only the step's motion from this execution sample on was matched: the
+    /// whole step resembled nothing (its approach starts elsewhere than in the
+    /// demonstration, as when a plan does things in another order), its second half did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tail_from: Option<usize>,
 }
 
 /// Why an alignment could not be computed.
@@ -134,10 +148,39 @@ pub fn align(
             0 => None,
             _ => Some(subsequence_dtw(&whole, &query, weights).map_err(dtw_err)?),
         };
-        let (a, b, m, in_order) = match anywhere {
+        let (mut a, mut b, m, mut in_order) = match anywhere {
             Some(m) if m.cost < OUT_OF_ORDER_GAIN * after.cost => (m.start, m.end, m, false),
             _ => (from + after.start, from + after.end, after, true),
         };
+        let mut cost = f64::from(m.cost) / query.len() as f64;
+        let mut tail_from = None;
+        // Where a step starts depends on where the previous one ended: done in another order
+        // than demonstrated, a motion's approach differs while its end (reaching the same
+        // object the same way) does not. The second half alone is then searched for.
+        if cost > MAX_MATCH_COST && query.len() >= MIN_TAIL_QUERY {
+            let half = query.len() / 2;
+            let tail = subsequence_dtw(&whole, &query[half..], weights).map_err(dtw_err)?;
+            let tail_cost = f64::from(tail.cost) / (query.len() - half) as f64;
+            // A similar end is not enough: the step's object must move in the matched demo
+            // segment exactly when it moves in the step (placing one item where another was
+            // placed looks the same relative to where the first one started).
+            let same_handling = frame.as_ref().is_none_or(|(name, index)| {
+                let demo_moved = moved(
+                    demo.trajectory.get(tail.start).and_then(|p| p.objects.get(name)),
+                    demo.trajectory.get(tail.end).and_then(|p| p.objects.get(name)),
+                );
+                let exec_pose = |i: usize| {
+                    execution.samples.get(i).and_then(|s| s.objects.get(*index)).map(pose_record)
+                };
+                let exec_moved = moved(exec_pose(start).as_ref(), exec_pose(end).as_ref());
+                demo_moved == exec_moved
+            });
+            if tail_cost < cost && tail.end > tail.start + 1 && same_handling {
+                (a, b, cost, tail_from) = (tail.start, tail.end, tail_cost, Some(start + half));
+                // A partial match is weaker evidence: the next search does not start there.
+                in_order = false;
+            }
+        }
         let t = |i: usize| demo.trajectory.get(i).map_or(0.0, |p| p.t_s);
         segments.push(Segment {
             step: action,
@@ -145,7 +188,8 @@ pub fn align(
             execution: [start, end],
             demo: [a, b],
             demo_t_s: [t(a), t(b)],
-            cost_per_sample: f64::from(m.cost) / query.len() as f64,
+            cost_per_sample: cost,
+            tail_from,
         });
         if in_order {
             from = b;
@@ -162,6 +206,28 @@ fn step_object(step: &str, demo: &Demo, scene: &SceneSpec) -> Option<(String, us
         let tracked = demo.meta.tracked_objects.iter().any(|t| t == a);
         scene.object_index(a).filter(|_| tracked).map(|i| (a.clone(), i))
     })
+}
+
+/// How far an object must be displaced to count as moved, metres.
+const MOVED_M: f64 = 0.02;
+
+/// Whether an object moved between two of its poses (unknown poses: no).
+fn moved(from: Option<&PoseRecord>, to: Option<&PoseRecord>) -> bool {
+    match (from, to) {
+        (Some(a), Some(b)) => {
+            let d: f64 = a.xyz_m.iter().zip(&b.xyz_m).map(|(x, y)| (x - y) * (x - y)).sum();
+            d.sqrt() > MOVED_M
+        }
+        _ => false,
+    }
+}
+
+/// A simulator pose as a demo pose record.
+fn pose_record(p: &sim::sample::Pose7) -> PoseRecord {
+    PoseRecord {
+        xyz_m: [p[0], p[1], p[2]].map(f64::from),
+        xyzw: [p[3], p[4], p[5], p[6]].map(f64::from),
+    }
 }
 
 fn pose_of(p: &PoseRecord) -> Pose {

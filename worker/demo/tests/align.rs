@@ -55,3 +55,41 @@ fn every_action_is_found_in_a_styled_demo() {
         report.join("\n")
     );
 }
+
+/// A plan in another order than the demonstration (cooking prep I with the cabinet emptied
+/// before the fridge): most steps still find their demonstrated motion, a step whose whole
+/// motion matches nothing is found by its second half, and every match that counts lies
+/// on a demonstrated step of the same name (no step is matched onto a different action).
+#[test]
+fn a_reordered_plan_still_finds_its_steps() {
+    let task =
+        builtin_tasks().unwrap().into_iter().find(|t| t.spec.id == "cooking-prep-1").unwrap();
+    let expert = &task.spec.expert_plan;
+    // The fridge block and the cabinet block of the expert plan, exchanged.
+    let split = expert.iter().position(|s| s == "(move_to fridge)").unwrap();
+    let cabinet = expert.iter().position(|s| s == "(move_to cabinet)").unwrap();
+    let mut plan: Vec<String> = expert[..split].to_vec();
+    plan.extend_from_slice(&expert[cabinet..]);
+    plan.extend_from_slice(&expert[split..cabinet]);
+    let steps: Vec<sim::Step> = plan.iter().map(|s| sim::Step::parse(s).unwrap()).collect();
+    let execution = task.execute(&steps).unwrap();
+    assert!(execution.failure.is_none() && execution.success.success);
+    let rec = record(&task, 0, &Style::human()).unwrap();
+    let d = draft(&task, &rec, 1.0);
+    let frames = vec![Vec::new(); d.frame_samples.len()];
+    let demo = d.finish(frames).unwrap();
+    let segments = align(&demo, &task.scene, &execution, &Weights::default()).unwrap();
+    let counted: Vec<_> =
+        segments.iter().filter(|s| s.cost_per_sample <= demo::align::MAX_MATCH_COST).collect();
+    assert!(counted.len() >= 17, "{} of {} steps matched", counted.len(), segments.len());
+    assert!(counted.iter().any(|s| s.tail_from.is_some()), "no step was found by its second half");
+    for s in counted {
+        let on_same_step = demo
+            .meta
+            .source
+            .steps
+            .iter()
+            .any(|t| t.step == s.step && s.demo[0] <= t.end + 30 && s.demo[1] + 30 >= t.start);
+        assert!(on_same_step, "{} matched onto {:?}, which is another action", s.step, s.demo);
+    }
+}

@@ -10,10 +10,9 @@ use crate::question::{FrameRef, Question, TaskText};
 use crate::symbolic::Symbolic;
 
 /// The largest DTW cost per sample (metres-equivalent) of a match that counts: above it no
-/// demonstrated motion resembles the executed step (a plan that does things in another
-/// order, or a step the demonstration never does), and the step is not cross-validated.
-/// Matches of the same action in styled demos cost 0.002 to 0.04.
-pub const MAX_MATCH_COST: f64 = 0.1;
+/// demonstrated motion resembles the executed step (not even its second half: a step the
+/// demonstration never does), and the step is not cross-validated.
+pub const MAX_MATCH_COST: f64 = demo::align::MAX_MATCH_COST;
 
 /// The demo frame at or before `sample` (`before`), or at or after it.
 pub fn demo_frame(demo: &Demo, sample: usize, before: bool) -> Option<FrameRef> {

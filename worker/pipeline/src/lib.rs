@@ -26,6 +26,7 @@ pub mod join;
 pub mod mistakes;
 pub mod mutation;
 pub mod nl2plan;
+pub mod plan_mistakes;
 pub mod provider;
 pub mod question;
 pub mod ready;

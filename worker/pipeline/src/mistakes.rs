@@ -1,5 +1,6 @@
 //! The built-in provider's simulated-mistakes mode: its first draft carries one seeded
-//! VLM-typical mistake ([`crate::mutation`]), and it repairs the mistake only when the
+//! VLM-typical mistake ([`crate::mutation`]; a direct plan, one of [`crate::plan_mistakes`],
+//! which no loop corrects), and it repairs the mistake only when the
 //! pipeline's feedback points at it (a diagnostic naming the misspelt predicate, the
 //! planner's verdict, the failed step, the mismatching atoms); otherwise its "correction"
 //! returns the files unchanged, as a model that misreads the feedback would. Every output
@@ -122,6 +123,23 @@ impl MistakesProvider {
                     fence(&files)
                 )
             }
+        }
+    }
+
+    /// Makes one seeded mistake in the built-in direct plan `text`; the reply says which.
+    fn direct_plan(&self, text: &str, actions: &[String]) -> String {
+        let plan = crate::evaluate::parse_direct_plan(text, actions);
+        let seed = self.seed;
+        match crate::plan_mistakes::seeded(&plan, seed) {
+            Some((wrong, m)) => format!(
+                "Simulated mistake (seed {seed}, `{}`): {}. The built-in provider made this plan wrong on purpose; a direct plan gets no feedback, so it stays wrong.\n\n```plan\n{}\n```\n",
+                m.operator.name(),
+                m.description,
+                wrong.join("\n")
+            ),
+            None => format!(
+                "Simulated mistakes (seed {seed}): no plan mistake applies to this plan, so it is the built-in provider's plan unchanged.\n\n{text}"
+            ),
         }
     }
 
@@ -313,6 +331,14 @@ impl Provider for MistakesProvider {
                     Some(text) => Box::pin(async move { Ok(Reply { text, ..Reply::default() }) }),
                     None => self.inner.ask(question, tools, context),
                 }
+            }
+            Question::DirectPlan { task, .. } => {
+                let inner = self.inner.ask(question, tools, context);
+                let actions = task.actions.clone();
+                Box::pin(async move {
+                    let reply = inner.await?;
+                    Ok(Reply { text: self.direct_plan(&reply.text, &actions), ..reply })
+                })
             }
             _ => self.inner.ask(question, tools, context),
         }

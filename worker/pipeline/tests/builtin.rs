@@ -59,3 +59,25 @@ fn the_builtin_provider_does_every_task() {
     }
     eprintln!("{}", report.join("\n"));
 }
+
+#[test]
+fn the_mistakes_mode_makes_direct_plans_wrong_and_says_so() {
+    use pipeline::evaluate::{EvalMethod, trial};
+    let task = sim::builtin_task("oil-cap").unwrap();
+    let demo = demo::record::record_without_images(&task, 0, &demo::Style::human(), 5.0).unwrap();
+    let input = Input::new(&demo, Some(&task));
+    let right = block_on(trial(EvalMethod::VlmPlan, &input, &BuiltinProvider::new(), &NoFrames, 1))
+        .unwrap();
+    assert!(right.outcome.aligned);
+    let mut failed = 0;
+    for seed in 0..8 {
+        let provider = pipeline::MistakesProvider::new(seed);
+        let t = block_on(trial(EvalMethod::VlmPlan, &input, &provider, &NoFrames, 1)).unwrap();
+        assert_ne!(t.outcome.plan, right.outcome.plan, "seed {seed}");
+        let Some(Event::Asked { reply: Ok(reply), .. }) = t.events.first() else { panic!() };
+        assert!(reply.text.starts_with("Simulated mistake (seed"), "{}", reply.text);
+        failed += usize::from(!t.outcome.aligned);
+    }
+    // Every mistake in this six-step plan breaks it (none is harmless here).
+    assert_eq!(failed, 8);
+}
