@@ -60,6 +60,9 @@ pub enum Reply {
     JsonCut { prefix: String },
     /// The reply [`scenario::reply`] computes from the request (any format, plain or SSE).
     Scenario,
+    /// A fake model of the pipeline's questions: the next text for the prompt's stage (its
+    /// `<!-- pddl-art prompt: STAGE, version N -->` line), in the request's format.
+    Model(scenario::StageReplies),
 }
 
 impl Reply {
@@ -128,6 +131,7 @@ impl FakeUpstream {
                 };
                 let reply = match reply {
                     Reply::Scenario => scenario::reply(&request),
+                    Reply::Model(replies) => replies.reply(&request),
                     other => other,
                 };
                 respond(reply).await
@@ -213,7 +217,9 @@ fn respond(reply: Reply) -> std::pin::Pin<Box<dyn Future<Output = Response> + Se
                     .unwrap()
             }
             // Resolved against the request before `respond` is called.
-            Reply::Scenario => Response::builder().status(500).body(Body::empty()).unwrap(),
+            Reply::Scenario | Reply::Model(_) => {
+                Response::builder().status(500).body(Body::empty()).unwrap()
+            }
         }
     })
 }

@@ -267,21 +267,103 @@ pub fn reply(recorded: &Recorded) -> Reply {
     }
     let truncate = asked.last_text.contains("scenario:truncate");
     let said = answer(&asked);
-    let round = asked.tool_rounds;
-    let reply = match (format, asked.stream) {
-        (Format::OpenAi, false) => openai_plain(&asked, &said, round, truncate),
-        (Format::OpenAi, true) => openai_stream(&asked, &said, round, truncate),
-        (Format::Anthropic, false) => anthropic_plain(&asked, &said, round, truncate),
-        (Format::Anthropic, true) => anthropic_stream(&asked, &said, round, truncate),
-        (Format::Gemini, false) => gemini_plain(&asked, &said, round, truncate),
-        (Format::Gemini, true) => gemini_stream(&asked, &said, round, truncate),
-    };
+    let reply = formatted(format, &asked, &said, truncate);
     if !asked.last_text.contains("scenario:stall") {
         return reply;
     }
     match reply {
         Reply::Sse { pieces, .. } => Reply::Sse { pieces, delay: STALL },
         other => Reply::Slow { delay: STALL, then: Box::new(other) },
+    }
+}
+
+/// `said` in the wire format of `format`, plain or streamed as `asked` wants.
+fn formatted(format: Format, asked: &Asked, said: &Said, truncate: bool) -> Reply {
+    let round = asked.tool_rounds;
+    match (format, asked.stream) {
+        (Format::OpenAi, false) => openai_plain(asked, said, round, truncate),
+        (Format::OpenAi, true) => openai_stream(asked, said, round, truncate),
+        (Format::Anthropic, false) => anthropic_plain(asked, said, round, truncate),
+        (Format::Anthropic, true) => anthropic_stream(asked, said, round, truncate),
+        (Format::Gemini, false) => gemini_plain(asked, said, round, truncate),
+        (Format::Gemini, true) => gemini_stream(asked, said, round, truncate),
+    }
+}
+
+/// A fake model of the pipeline's questions: per prompt stage, the texts to answer with, in
+/// order (the last one repeats). Concurrent questions of one stage get its texts in arrival
+/// order, so a stage's texts should be interchangeable when questions may overlap.
+#[derive(Clone, Debug, Default)]
+pub struct StageReplies {
+    texts: std::sync::Arc<
+        std::sync::Mutex<std::collections::BTreeMap<String, std::collections::VecDeque<String>>>,
+    >,
+    /// Requests answered per stage, and the images they carried.
+    pub seen: std::sync::Arc<std::sync::Mutex<std::collections::BTreeMap<String, (usize, usize)>>>,
+}
+
+impl StageReplies {
+    /// The model's replies of a pddl-art run record (`run.json`): each `asked` event's stage
+    /// and reply text.
+    pub fn from_record(record: &Value) -> StageReplies {
+        let mut texts: std::collections::BTreeMap<String, std::collections::VecDeque<String>> =
+            Default::default();
+        for event in record["events"].as_array().into_iter().flatten() {
+            if event["event"] == "asked"
+                && let (Some(stage), Some(text)) = (
+                    event.pointer("/question/stage").and_then(Value::as_str),
+                    event.pointer("/reply/Ok/text").and_then(Value::as_str),
+                )
+            {
+                texts.entry(stage.to_owned()).or_default().push_back(text.to_owned());
+            }
+        }
+        StageReplies {
+            texts: std::sync::Arc::new(std::sync::Mutex::new(texts)),
+            seen: Default::default(),
+        }
+    }
+
+    /// Stages with texts.
+    pub fn stages(&self) -> Vec<String> {
+        self.texts.lock().unwrap().keys().cloned().collect()
+    }
+
+    /// The reply to a request.
+    pub fn reply(&self, recorded: &Recorded) -> Reply {
+        let path = recorded.path_and_query.as_str();
+        let Some(format) = format_of(path) else {
+            return Reply::status(404, json!({"error": {"message": "no such endpoint"}}));
+        };
+        let body: Value = serde_json::from_slice(&recorded.body).unwrap_or(Value::Null);
+        let asked = read(format, path, &body);
+        let raw = String::from_utf8_lossy(&recorded.body);
+        let stage = raw
+            .split("pddl-art prompt: ")
+            .nth(1)
+            .and_then(|rest| rest.split([',', ' ']).next())
+            .unwrap_or("")
+            .trim()
+            .to_owned();
+        {
+            let mut seen = self.seen.lock().unwrap();
+            let entry = seen.entry(stage.clone()).or_default();
+            entry.0 += 1;
+            entry.1 += asked.images.len();
+        }
+        let text = {
+            let mut texts = self.texts.lock().unwrap();
+            match texts.get_mut(&stage) {
+                Some(queue) if queue.len() > 1 => queue.pop_front(),
+                Some(queue) => queue.front().cloned(),
+                None => None,
+            }
+        };
+        let Some(text) = text else {
+            let message = format!("the fake model has no reply for the stage `{stage}`");
+            return Reply::status(400, json!({"error": {"message": message}}));
+        };
+        formatted(format, &asked, &Said { text: Some(text), calls: vec![] }, false)
     }
 }
 

@@ -1,0 +1,94 @@
+#!/usr/bin/env bash
+# `pddl-art run` with a model provider, end to end through the real pddl-art-proxy, the way a
+# user with a key runs it (`pddl-art run check-oil --provider anthropic/claude-sonnet-4-5`),
+# with the upstream replaced by a fake model on loopback (proxy/examples/fake_model.rs, test
+# data): the fake answers each question with the built-in provider's reply for that stage,
+# taken from an offline run of the same task, in Anthropic's wire format. Checks that the
+# model run finds the offline run's plan, that frames reached the "model" as images, and that
+# the fake key never reaches the engine's outputs. Extra arguments go to cargo (e.g.
+# --locked). Needs a renderer (Mesa's lavapipe in CI). Nothing leaves 127.0.0.1.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
+
+work="$(mktemp -d)"
+pids=()
+cleanup() {
+  local status=$?
+  for pid in "${pids[@]}"; do
+    kill "$pid" 2>/dev/null || true
+    wait "$pid" 2>/dev/null || true
+  done
+  if [ "$status" -ne 0 ]; then
+    for log in "$work"/*.log "$work"/*.out; do
+      [ -s "$log" ] && { echo "--- $log" >&2; tail -n 40 "$log" >&2; }
+    done
+  fi
+  rm -rf "$work"
+  exit "$status"
+}
+trap cleanup EXIT
+
+listening_url() {
+  local out="$1" pid="$2"
+  for _ in $(seq 1 200); do
+    if [ -s "$out" ]; then
+      sed -n '1s/.* listening on //p' "$out"
+      return 0
+    fi
+    kill -0 "$pid" 2>/dev/null || { echo "error: a server exited before listening" >&2; return 1; }
+    sleep 0.05
+  done
+  echo "error: a server did not start listening in time" >&2
+  return 1
+}
+
+cargo build -p pddl-art-cli --bin pddl-art "$@"
+cargo build -p pddl-art-proxy --bin pddl-art-proxy --example fake_model "$@"
+bin="${CARGO_TARGET_DIR:-target}/debug"
+task=check-oil
+
+# The offline run whose replies the fake model gives.
+"$bin/pddl-art" run "$task" --seed 0 --out "$work/offline" >"$work/offline.out" 2>"$work/offline.log"
+
+"$bin/examples/fake_model" "$work/offline/run.json" >"$work/model.out" 2>"$work/model.log" &
+model_pid=$!
+pids+=("$model_pid")
+model="$(listening_url "$work/model.out" "$model_pid")"
+
+key="sk-ant-FAKE-run-through-proxy-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
+env -i PATH="$PATH" RUST_LOG=info \
+  ANTHROPIC_API_KEY="$key" ANTHROPIC_BASE_URL="$model" \
+  "$bin/pddl-art-proxy" --listen 127.0.0.1:0 >"$work/proxy.out" 2>"$work/proxy.log" &
+pids+=($!)
+proxy="$(listening_url "$work/proxy.out" "${pids[-1]}")"
+echo "run-through-proxy: fake model $model, proxy $proxy"
+
+"$bin/pddl-art" run "$task" --seed 0 --provider anthropic/claude-sonnet-4-5 \
+  --base-url "$proxy/v1" --out "$work/model-run" >"$work/run.out" 2>"$work/run.log"
+
+# The same plan as offline, found through the proxy and the "model".
+diff "$work/offline/plan" "$work/model-run/plan"
+grep -q '"provider": "anthropic/claude-sonnet-4-5 via' "$work/model-run/run.json" || {
+  echo "error: the record does not name the model provider" >&2
+  exit 1
+}
+# The key stays in the proxy.
+if grep -rq "$key" "$work/model-run" "$work/run.out" "$work/run.log"; then
+  echo "error: the API key reached the engine's outputs" >&2
+  exit 1
+fi
+kill "$model_pid"
+wait "$model_pid" 2>/dev/null || true
+pids=("${pids[@]:1}")
+grep -q "^stage generate: 1 request(s), [1-9][0-9]* image(s)" "$work/model.out" || {
+  echo "error: the draft question did not reach the model with frames" >&2
+  cat "$work/model.out" >&2
+  exit 1
+}
+grep -q "^stage evaluate_predicates: [1-9]" "$work/model.out" || {
+  echo "error: no predicate question reached the model" >&2
+  exit 1
+}
+sed -n '2,$p' "$work/model.out"
+echo "run-through-proxy: ok ($(wc -l <"$work/model-run/plan") plan lines)"
