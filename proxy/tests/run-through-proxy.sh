@@ -5,7 +5,8 @@
 # data): the fake answers each question with the built-in provider's reply for that stage,
 # taken from an offline run of the same task, in Anthropic's wire format. Checks that the
 # model run finds the offline run's plan, that frames reached the "model" as images, and that
-# the fake key never reaches the engine's outputs. Extra arguments go to cargo (e.g.
+# the fake key never reaches the engine's outputs. Then the same for the text-only NL2PLAN
+# baseline (`--method nl2plan`, OpenAI's wire format), from its scripted fixture's run. Extra arguments go to cargo (e.g.
 # --locked). Needs a renderer (Mesa's lavapipe in CI). Nothing leaves 127.0.0.1.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -56,9 +57,19 @@ model_pid=$!
 pids+=("$model_pid")
 model="$(listening_url "$work/model.out" "$model_pid")"
 
+# NL2PLAN's scripted run (test data), whose replies a second fake model gives.
+"$bin/pddl-art" run "$task" --seed 0 --method nl2plan \
+  --provider scripted:worker/pipeline/tests/fixtures/nl2plan-check-oil.json \
+  --out "$work/nl2plan-scripted" >"$work/nl2plan-scripted.out" 2>"$work/nl2plan-scripted.log"
+"$bin/examples/fake_model" "$work/nl2plan-scripted/run.json" >"$work/text-model.out" 2>"$work/text-model.log" &
+text_model_pid=$!
+pids+=("$text_model_pid")
+text_model="$(listening_url "$work/text-model.out" "$text_model_pid")"
+
 key="sk-ant-FAKE-run-through-proxy-$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')"
 env -i PATH="$PATH" RUST_LOG=info \
   ANTHROPIC_API_KEY="$key" ANTHROPIC_BASE_URL="$model" \
+  OPENAI_API_KEY="$key" OPENAI_BASE_URL="$text_model/v1" \
   "$bin/pddl-art-proxy" --listen 127.0.0.1:0 >"$work/proxy.out" 2>"$work/proxy.log" &
 pids+=($!)
 proxy="$(listening_url "$work/proxy.out" "${pids[-1]}")"
@@ -91,4 +102,25 @@ grep -q "^stage evaluate_predicates: [1-9]" "$work/model.out" || {
   exit 1
 }
 sed -n '2,$p' "$work/model.out"
-echo "run-through-proxy: ok ($(wc -l <"$work/model-run/plan") plan lines)"
+
+"$bin/pddl-art" run "$task" --seed 0 --method nl2plan --provider openai/gpt-4o \
+  --base-url "$proxy/v1" --out "$work/nl2plan-run" >"$work/nl2plan-run.out" 2>"$work/nl2plan-run.log"
+diff "$work/nl2plan-scripted/plan" "$work/nl2plan-run/plan"
+diff "$work/nl2plan-scripted/domain.pddl" "$work/nl2plan-run/domain.pddl"
+if grep -rq "$key" "$work/nl2plan-run" "$work/nl2plan-run.out" "$work/nl2plan-run.log"; then
+  echo "error: the API key reached the engine's outputs" >&2
+  exit 1
+fi
+kill "$text_model_pid"
+wait "$text_model_pid" 2>/dev/null || true
+grep -q "^stage nl2plan_action: [1-9][0-9]* request(s), 0 image(s)" "$work/text-model.out" || {
+  echo "error: NL2PLAN's action questions did not reach the model, text only" >&2
+  cat "$work/text-model.out" >&2
+  exit 1
+}
+if grep "^stage" "$work/text-model.out" | grep -vq ", 0 image(s)"; then
+  echo "error: an NL2PLAN question carried images" >&2
+  exit 1
+fi
+sed -n '2,$p' "$work/text-model.out"
+echo "run-through-proxy: ok ($(wc -l <"$work/model-run/plan") plan lines with PDDL-ART, $(wc -l <"$work/nl2plan-run/plan") with NL2PLAN)"

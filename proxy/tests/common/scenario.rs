@@ -315,7 +315,20 @@ impl StageReplies {
                     event.pointer("/reply/Ok/text").and_then(Value::as_str),
                 )
             {
-                texts.entry(stage.to_owned()).or_default().push_back(text.to_owned());
+                // NL2PLAN's questions share one tag; their prompts are per stage and step.
+                let stage =
+                    match (stage, event.pointer("/question/step/kind").and_then(Value::as_str)) {
+                        ("nl2plan", Some("feedback")) => "nl2plan_feedback".to_owned(),
+                        ("nl2plan", _) => format!(
+                            "nl2plan_{}",
+                            event
+                                .pointer("/question/nl2plan/kind")
+                                .and_then(Value::as_str)
+                                .unwrap_or("")
+                        ),
+                        (other, _) => other.to_owned(),
+                    };
+                texts.entry(stage).or_default().push_back(text.to_owned());
             }
         }
         StageReplies {
@@ -338,10 +351,12 @@ impl StageReplies {
         let body: Value = serde_json::from_slice(&recorded.body).unwrap_or(Value::Null);
         let asked = read(format, path, &body);
         let raw = String::from_utf8_lossy(&recorded.body);
+        // The question's prompt, not the system prompt (which may come first).
         let stage = raw
             .split("pddl-art prompt: ")
-            .nth(1)
-            .and_then(|rest| rest.split([',', ' ']).next())
+            .skip(1)
+            .filter_map(|rest| rest.split([',', ' ']).next())
+            .find(|stage| *stage != "system")
             .unwrap_or("")
             .trim()
             .to_owned();

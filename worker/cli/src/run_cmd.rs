@@ -99,6 +99,18 @@ fn progress(e: &Event) {
             Some(f) => errln!("  execution failed: {f}"),
             None => errln!("  executed {} steps", report.steps.len()),
         },
+        E::Verdict { mismatches, stage, .. } if !mismatches.is_empty() && stage.is_nl2plan() => {
+            errln!("  issues: {}", mismatches.join("; "));
+        }
+        E::Asked {
+            question:
+                pipeline::Question::Nl2Plan {
+                    nl2plan: pipeline::nl2plan::Nl2PlanStage::Action { action },
+                    step: pipeline::nl2plan::Nl2PlanStep::Draft,
+                    ..
+                },
+            ..
+        } => errln!("  action `{action}`"),
         E::Verdict { mismatches, step, .. } if !mismatches.is_empty() => {
             let at = step.map(|s| format!(" (step {s})")).unwrap_or_default();
             errln!("  mismatches{at}: {}", mismatches.join("; "));
@@ -109,7 +121,7 @@ fn progress(e: &Event) {
                 "  step {step}: no demonstrated motion resembles it (DTW cost {cost_per_sample:.3}/sample): not cross-validated"
             )
         }
-        E::Asked { reply: Err(e), .. } => errln!("  the model failed: {e}"),
+        E::Asked { reply: Err(e), .. } => errln!("  no answer: {e}"),
         _ => {}
     }
 }

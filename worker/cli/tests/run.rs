@@ -133,3 +133,45 @@ fn the_offline_bench_prints_table_ii() {
     assert_eq!(o.status.code(), Some(23));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no task `nope`"));
 }
+
+#[test]
+fn a_scripted_nl2plan_run_builds_its_files_and_plans() {
+    let dir = scratch("run-nl2plan");
+    let out = dir.join("out");
+    let fixture =
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../pipeline/tests/fixtures/nl2plan-check-oil.json");
+    let o = run(&[
+        "run",
+        "check-oil",
+        "--method",
+        "nl2plan",
+        "--provider",
+        &format!("scripted:{fixture}"),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    assert!(stderr.contains("[Nl2PlanActionConstruction] started"), "{stderr}");
+    assert!(stderr.contains("  action `pour`"), "{stderr}");
+    assert!(stderr.contains("  issues: the action `pour` is missing"), "{stderr}");
+    let plan = std::fs::read_to_string(out.join("plan")).unwrap();
+    assert!(plan.starts_with("(move_to dipstick)\n"), "{plan}");
+    let domain = std::fs::read_to_string(out.join("domain.pddl")).unwrap();
+    assert!(domain.starts_with("(define (domain nl2plan)"), "{domain}");
+    let o = run(&[
+        "run",
+        "check-oil",
+        "--method",
+        "nl2plan",
+        "--provider",
+        &format!("scripted:{fixture}"),
+        "--start-from",
+        out.join("domain.pddl").to_str().unwrap(),
+        out.join("problem.pddl").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(23));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("NL2PLAN builds its own files"));
+}

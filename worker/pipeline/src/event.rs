@@ -45,6 +45,20 @@ pub enum Stage {
     Nl2PlanTask,
 }
 
+impl Stage {
+    /// Whether the stage is one of NL2PLAN's model stages.
+    pub fn is_nl2plan(self) -> bool {
+        matches!(
+            self,
+            Stage::Nl2PlanTypes
+                | Stage::Nl2PlanHierarchy
+                | Stage::Nl2PlanActions
+                | Stage::Nl2PlanActionConstruction
+                | Stage::Nl2PlanTask
+        )
+    }
+}
+
 /// One thing that happened.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "event", rename_all = "snake_case")]

@@ -275,3 +275,26 @@ fn the_builtin_provider_declines_nl2plan_and_the_trial_is_not_scored() {
     assert_eq!(t.outcome.unanswered, None);
     assert!(t.outcome.aligned);
 }
+
+/// The replies above as a scripted-provider file (`pddl-art run --provider scripted:FILE`),
+/// used by the CLI test and `proxy/tests/run-through-proxy.sh`; `UPDATE_GOLDEN=1` rewrites it.
+#[test]
+fn the_fixture_file_holds_these_replies() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures/nl2plan-check-oil.json");
+    let items: Vec<serde_json::Value> = replies()
+        .into_iter()
+        .map(|(stage, reply)| serde_json::json!({"stage": stage, "reply": reply}))
+        .collect();
+    let text = serde_json::to_string_pretty(&items).unwrap() + "\n";
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(&path, &text).unwrap();
+    }
+    let stored = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        stored == text,
+        "{} differs from the replies (UPDATE_GOLDEN=1 rewrites it)",
+        path.display()
+    );
+}
