@@ -1,0 +1,59 @@
+//! Demonstrations of tasks that are not among the paper's six (in the built-in scenes, with
+//! their own descriptions, objects, expert plans and success criteria:
+//! `tests/fixtures/new_tasks.json`): the built-in provider learns their PDDL from the
+//! demonstration alone, and the plan it finds, executed in the simulator, meets the new
+//! task's criteria (C), for two demo seeds each.
+
+#![cfg(not(target_arch = "wasm32"))] // Native tests; the pipeline's wasm tests are in web.rs.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+
+use pipeline::evaluate::judge;
+use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, run};
+
+fn new_tasks() -> Vec<sim::Task> {
+    let text = include_str!("fixtures/new_tasks.json");
+    let specs: Vec<sim::task::TaskSpec> = serde_json::from_str(text).unwrap();
+    specs
+        .into_iter()
+        .map(|spec| {
+            let scene = sim::task::builtin_scene(&spec.scene).unwrap();
+            sim::Task { spec, scene, reference_domain: "", reference_problem: "" }
+        })
+        .collect()
+}
+
+#[test]
+fn the_builtin_provider_does_new_tasks_from_their_demonstrations() {
+    let mut failures = Vec::new();
+    let mut report = Vec::new();
+    for task in new_tasks() {
+        let id = task.spec.id.clone();
+        // The expert plan does the new task (else the fixture is wrong, not the provider).
+        let expert = task.execute(&task.expert_steps().unwrap()).unwrap();
+        assert!(expert.failure.is_none() && expert.success.success, "{id}: {:?}", expert.failure);
+        for seed in 0..2 {
+            let demo = demo::record::record_without_images(&task, seed, &demo::Style::human(), 5.0)
+                .unwrap();
+            let input = Input::new(&demo, Some(&task));
+            let record = pipeline::ready::now(run(
+                &input,
+                &BuiltinProvider::new(),
+                &NoFrames,
+                &Config::default(),
+                &CancelToken::new(),
+                &mut |_| {},
+            ))
+            .unwrap();
+            let o = judge(&task, &record.result.plan, true, false);
+            report.push(format!("{id} seed {seed}: {} steps, C {}", o.plan.len(), o.aligned));
+            if !o.aligned {
+                failures.push(format!(
+                    "{id} seed {seed}: stopped {:?}, plan {:?}, failure {:?}, unmet {:?}",
+                    record.result.stopped, o.plan, o.failure, o.unmet
+                ));
+            }
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
