@@ -1,0 +1,188 @@
+//! Stage 1 of Algorithm 1: the syntax check (our checker) and planning feasibility (our
+//! planner: no plan or the empty plan is an error), each with its corrections, then the
+//! initial-state and plan-vs-task cross-checks answered by a verdict.
+
+use super::{AskFor, Runner, Stop};
+use crate::event::{Event, Stage};
+use crate::question::{Check, FrameRef, Question};
+use crate::reply::extract_verdict;
+
+impl Runner<'_, '_> {
+    pub(super) async fn stage_syntax(&mut self) -> Result<(), Stop> {
+        self.emit(Event::StageStarted { stage: Stage::Syntax });
+        let mut round = 0;
+        loop {
+            if self.check_syntax() {
+                self.emit(Event::StageFinished {
+                    stage: Stage::Syntax,
+                    passed: true,
+                    note: String::new(),
+                });
+                return Ok(());
+            }
+            round += 1;
+            if round > self.config.rounds_per_check {
+                self.emit(Event::StageFinished {
+                    stage: Stage::Syntax,
+                    passed: false,
+                    note: "errors remain".into(),
+                });
+                return Err(Stop::Reason("the files still have syntax errors".into()));
+            }
+            let rendered = self
+                .events
+                .iter()
+                .rev()
+                .find_map(|e| match e {
+                    Event::Syntax { report, .. } => Some(report.rendered.clone()),
+                    _ => None,
+                })
+                .unwrap_or_default();
+            let feedback = format!("The PDDL parser and checker report:\n{rendered}");
+            self.correct(Check::Syntax, round, feedback, Vec::new()).await?;
+        }
+    }
+
+    pub(super) async fn stage_feasibility(&mut self) -> Result<(), Stop> {
+        self.emit(Event::StageStarted { stage: Stage::Feasibility });
+        let mut feedback = self.plan_latest()?;
+        let mut round = 0;
+        while let Some(why) = feedback {
+            round += 1;
+            if round > self.config.rounds_per_check {
+                self.emit(Event::StageFinished {
+                    stage: Stage::Feasibility,
+                    passed: false,
+                    note: why,
+                });
+                return Err(Stop::Reason("no plan".into()));
+            }
+            if !self.correct(Check::Feasibility, round, why.clone(), Vec::new()).await? {
+                feedback = Some(why);
+                continue;
+            }
+            feedback = if self.check_syntax() {
+                self.plan_latest()?
+            } else {
+                Some("the corrected files have syntax errors".into())
+            };
+        }
+        self.emit(Event::StageFinished {
+            stage: Stage::Feasibility,
+            passed: true,
+            note: String::new(),
+        });
+        Ok(())
+    }
+
+    /// A cross-check answered by a verdict: asks, corrects on mismatches, re-plans.
+    async fn verdict_stage(
+        &mut self,
+        stage: Stage,
+        check: Check,
+        make: &AskFor<Self>,
+    ) -> Result<(), Stop> {
+        self.emit(Event::StageStarted { stage });
+        let mut round = 0;
+        loop {
+            let Some((question, frames)) = make(self) else {
+                self.emit(Event::StageFinished {
+                    stage,
+                    passed: true,
+                    note: "skipped: nothing to check against".into(),
+                });
+                return Ok(());
+            };
+            let Some(text) = self.ask(question).await? else {
+                self.emit(Event::StageFinished {
+                    stage,
+                    passed: false,
+                    note: "the model did not answer".into(),
+                });
+                return Ok(());
+            };
+            let version = self.version();
+            let mismatches = match extract_verdict(&text) {
+                Ok(v) => v.mismatches,
+                Err(e) => {
+                    self.emit(Event::UnusableReply { reason: e.to_string() });
+                    self.emit(Event::StageFinished {
+                        stage,
+                        passed: false,
+                        note: "unusable verdict".into(),
+                    });
+                    return Ok(());
+                }
+            };
+            self.emit(Event::Verdict {
+                stage,
+                version,
+                step: None,
+                mismatches: mismatches.clone(),
+            });
+            if mismatches.is_empty() {
+                self.emit(Event::StageFinished { stage, passed: true, note: String::new() });
+                return Ok(());
+            }
+            round += 1;
+            if round > self.config.rounds_per_check {
+                self.emit(Event::StageFinished {
+                    stage,
+                    passed: false,
+                    note: "mismatches remain".into(),
+                });
+                return Ok(());
+            }
+            let feedback = format!(
+                "The {} found these mismatches:\n- {}",
+                check.describe(),
+                mismatches.join("\n- ")
+            );
+            if self.correct(check, round, feedback, frames).await? && !self.recheck()? {
+                self.emit(Event::StageFinished {
+                    stage,
+                    passed: false,
+                    note: "the correction broke the files".into(),
+                });
+                return Err(Stop::Reason(format!(
+                    "the {} correction left no plan",
+                    check.describe()
+                )));
+            }
+            if round == self.config.rounds_per_check {
+                // The model is asked again only while rounds remain.
+                let note = format!(
+                    "corrected in round {round}; not re-checked (the round limit is reached)"
+                );
+                self.emit(Event::StageFinished { stage, passed: true, note });
+                return Ok(());
+            }
+        }
+    }
+
+    pub(super) async fn stage_initial_state(&mut self) -> Result<(), Stop> {
+        let make = |r: &Self| {
+            let demo = r.input.demo;
+            let f = demo.frames.first()?;
+            let frame = FrameRef::Demo { index: f.index, sample: f.sample };
+            let problem = r.files().ok()?.problem;
+            Some((
+                Question::InitialState { task: r.input.task.clone(), problem, frame },
+                vec![frame],
+            ))
+        };
+        self.verdict_stage(Stage::InitialState, Check::InitialState, &make).await
+    }
+
+    pub(super) async fn stage_plan_semantics(&mut self) -> Result<(), Stop> {
+        let make = |r: &Self| {
+            (!r.plan.is_empty()).then(|| {
+                (
+                    Question::PlanSemantics { task: r.input.task.clone(), plan: r.plan.clone() },
+                    Vec::new(),
+                )
+            })
+        };
+        self.verdict_stage(Stage::PlanSemantics, Check::PlanSemantics, &make).await
+    }
+}

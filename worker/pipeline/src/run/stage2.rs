@@ -1,0 +1,193 @@
+//! Stage 2 of Algorithm 1: execution through Λ (a failure at a step is corrected with the
+//! prefix, the step and the physical reason), then per-action cross-validation: each
+//! executed step's demo segment by subsequence DTW, its predicates evaluated on demo and
+//! execution frames (several steps at once, bounded), the first mismatch corrected.
+
+use super::{Runner, Stop};
+use crate::cross_validation;
+use crate::event::{Event, Stage};
+use crate::execution;
+use crate::question::{Check, Question};
+use crate::reply::extract_verdict;
+
+impl Runner<'_, '_> {
+    fn execute(&mut self) -> Result<Option<String>, Stop> {
+        let Some(task) = self.input.sim_task else { return Ok(None) };
+        match execution::check(task, &self.plan) {
+            Ok((report, run)) => {
+                let feedback = (!report.ok).then(|| report.feedback.clone());
+                let version = self.version();
+                self.emit(Event::Executed { version, plan: self.plan.clone(), report });
+                self.execution = Some(run);
+                Ok(feedback)
+            }
+            Err(e) => Err(Stop::Reason(e.to_string())),
+        }
+    }
+
+    pub(super) async fn stage_execution(&mut self) -> Result<(), Stop> {
+        self.emit(Event::StageStarted { stage: Stage::Execution });
+        if self.input.sim_task.is_none() {
+            self.emit(Event::StageFinished {
+                stage: Stage::Execution,
+                passed: false,
+                note:
+                    "skipped: the demo's scene is not a built-in one, so plans cannot be executed"
+                        .into(),
+            });
+            return Ok(());
+        }
+        let mut feedback = self.execute()?;
+        let mut round = 0;
+        while let Some(why) = feedback {
+            round += 1;
+            if round > self.config.rounds_per_check {
+                self.emit(Event::StageFinished {
+                    stage: Stage::Execution,
+                    passed: false,
+                    note: "the plan still fails".into(),
+                });
+                return Ok(());
+            }
+            if !self.correct(Check::Execution, round, why.clone(), Vec::new()).await? {
+                feedback = Some(why);
+                continue;
+            }
+            if !self.recheck()? {
+                self.emit(Event::StageFinished {
+                    stage: Stage::Execution,
+                    passed: false,
+                    note: "the correction left no plan".into(),
+                });
+                return Err(Stop::Reason("the execution correction left no plan".into()));
+            }
+            feedback = self.execute()?;
+        }
+        self.emit(Event::StageFinished {
+            stage: Stage::Execution,
+            passed: true,
+            note: String::new(),
+        });
+        Ok(())
+    }
+
+    pub(super) async fn stage_cross_validation(&mut self) -> Result<(), Stop> {
+        self.emit(Event::StageStarted { stage: Stage::CrossValidation });
+        let (Some(task), Some(run), Some(sym)) =
+            (self.input.sim_task, self.execution.as_ref(), self.symbolic.as_ref())
+        else {
+            self.emit(Event::StageFinished {
+                stage: Stage::CrossValidation,
+                passed: false,
+                note: "skipped: no execution to compare".into(),
+            });
+            return Ok(());
+        };
+        if run.failure.is_some() {
+            self.emit(Event::StageFinished {
+                stage: Stage::CrossValidation,
+                passed: false,
+                note: "skipped: the plan does not execute".into(),
+            });
+            return Ok(());
+        }
+        let pairs = match cross_validation::questions(
+            &self.input.task,
+            self.input.demo,
+            &task.scene,
+            run,
+            sym,
+        ) {
+            Ok(p) => p,
+            Err(e) => {
+                self.emit(Event::StageFinished {
+                    stage: Stage::CrossValidation,
+                    passed: false,
+                    note: format!("no segments: {e}"),
+                });
+                return Ok(());
+            }
+        };
+        // Steps are evaluated `concurrency` at a time; the answers are handled in step order
+        // and the first mismatch is corrected (Algorithm 1's `break`): answers after it in
+        // the same batch are recorded but not used.
+        let mut steps = pairs.into_iter().enumerate().peekable();
+        while steps.peek().is_some() {
+            let mut batch = Vec::new();
+            while batch.len() < self.config.concurrency.max(1) {
+                let Some((k, (segment, question))) = steps.next() else { break };
+                let step = k + 1;
+                let cost = segment.cost_per_sample;
+                self.emit(Event::Segment { step, segment });
+                if cost > cross_validation::MAX_MATCH_COST {
+                    // No demo segment moves like this step: nothing to cross-validate it
+                    // against.
+                    let version = self.version();
+                    self.emit(Event::Unmatched { step, version, cost_per_sample: cost });
+                    continue;
+                }
+                batch.push((k, question));
+            }
+            let questions: Vec<Question> = batch.iter().map(|(_, q)| q.clone()).collect();
+            let answers = self.ask_all(questions).await?;
+            for ((k, question), text) in batch.into_iter().zip(answers) {
+                let step = k + 1;
+                let Some(text) = text else { continue };
+                let version = self.version();
+                let mismatches = match extract_verdict(&text) {
+                    Ok(v) => v.mismatches,
+                    Err(e) => {
+                        self.emit(Event::UnusableReply { reason: e.to_string() });
+                        continue;
+                    }
+                };
+                self.emit(Event::Verdict {
+                    stage: Stage::CrossValidation,
+                    version,
+                    step: Some(step),
+                    mismatches: mismatches.clone(),
+                });
+                if mismatches.is_empty() {
+                    continue;
+                }
+                if self.config.rounds_per_check == 0 {
+                    break;
+                }
+                let Question::EvaluatePredicates { demo, execution, action, .. } = question else {
+                    continue;
+                };
+                let frames = vec![demo[0], demo[1], execution[0], execution[1]];
+                let prefix = self.plan.iter().take(k).cloned().collect::<Vec<_>>().join(" ");
+                let feedback = format!(
+                    "Cross-validating step {step}, `{action}`, against the demonstration found predicates whose values differ between the demonstration and the execution:\n- {}\nThe steps before it: {}.",
+                    mismatches.join("\n- "),
+                    if prefix.is_empty() { "none" } else { &prefix }
+                );
+                if self.correct(Check::CrossValidation, 1, feedback, frames).await?
+                    && !self.recheck()?
+                {
+                    self.emit(Event::StageFinished {
+                        stage: Stage::CrossValidation,
+                        passed: false,
+                        note: "the correction left no plan".into(),
+                    });
+                    return Err(Stop::Reason(
+                        "the cross-validation correction left no plan".into(),
+                    ));
+                }
+                self.emit(Event::StageFinished {
+                    stage: Stage::CrossValidation,
+                    passed: false,
+                    note: format!("corrected after step {step}"),
+                });
+                return Ok(());
+            }
+        }
+        self.emit(Event::StageFinished {
+            stage: Stage::CrossValidation,
+            passed: true,
+            note: String::new(),
+        });
+        Ok(())
+    }
+}
