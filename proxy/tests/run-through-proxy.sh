@@ -12,40 +12,12 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
 
-work="$(mktemp -d)"
-pids=()
-cleanup() {
-  local status=$?
-  for pid in "${pids[@]}"; do
-    kill "$pid" 2>/dev/null || true
-    wait "$pid" 2>/dev/null || true
-  done
-  if [ "$status" -ne 0 ]; then
-    for log in "$work"/*.log "$work"/*.out; do
-      [ -s "$log" ] && { echo "--- $log" >&2; tail -n 40 "$log" >&2; }
-    done
-  fi
-  rm -rf "$work"
-  exit "$status"
-}
-trap cleanup EXIT
+# shellcheck source=proxy/tests/servers.sh
+source proxy/tests/servers.sh
 
-listening_url() {
-  local out="$1" pid="$2"
-  for _ in $(seq 1 200); do
-    if [ -s "$out" ]; then
-      sed -n '1s/.* listening on //p' "$out"
-      return 0
-    fi
-    kill -0 "$pid" 2>/dev/null || { echo "error: a server exited before listening" >&2; return 1; }
-    sleep 0.05
-  done
-  echo "error: a server did not start listening in time" >&2
-  return 1
-}
-
-cargo build -p pddl-art-cli --bin pddl-art "$@"
-cargo build -p pddl-art-proxy --bin pddl-art-proxy --example fake_model "$@"
+# The binaries and examples as the workspace's tests build them (after `cargo test
+# --workspace` nothing is rebuilt; building single packages would unify other features).
+cargo test --workspace --no-run "$@"
 bin="${CARGO_TARGET_DIR:-target}/debug"
 task=check-oil
 

@@ -10,38 +10,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
 
-work="$(mktemp -d)"
-pids=()
-cleanup() {
-  local status=$?
-  for pid in "${pids[@]}"; do
-    kill "$pid" 2>/dev/null || true
-    wait "$pid" 2>/dev/null || true
-  done
-  if [ "$status" -ne 0 ]; then
-    for log in "$work"/*.log; do
-      [ -s "$log" ] && { echo "--- $log" >&2; tail -n 40 "$log" >&2; }
-    done
-  fi
-  rm -rf "$work"
-  exit "$status"
-}
-trap cleanup EXIT
-
-# Waits for a server's first stdout line (`... listening on http://HOST:PORT`) and prints the URL.
-listening_url() {
-  local out="$1" pid="$2"
-  for _ in $(seq 1 200); do
-    if [ -s "$out" ]; then
-      sed -n '1s/.* listening on //p' "$out"
-      return 0
-    fi
-    kill -0 "$pid" 2>/dev/null || { echo "error: a server exited before listening" >&2; return 1; }
-    sleep 0.05
-  done
-  echo "error: a server did not start listening in time" >&2
-  return 1
-}
+# shellcheck source=proxy/tests/servers.sh
+source proxy/tests/servers.sh
 
 # A loopback port nothing listens on (the test page's; the runner binds it itself).
 free_port() {
@@ -57,7 +27,9 @@ free_port() {
   return 1
 }
 
-cargo build -p pddl-art-proxy --bin pddl-art-proxy --example fake_upstream "$@"
+# The proxy and the fake upstream as the workspace's tests build them (after `cargo test
+# --workspace` nothing is rebuilt).
+cargo test --workspace --no-run "$@"
 bin="${CARGO_TARGET_DIR:-target}/debug"
 
 "$bin/examples/fake_upstream" >"$work/upstream.out" 2>"$work/upstream.log" &

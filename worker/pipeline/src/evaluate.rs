@@ -1,8 +1,9 @@
 //! The paper's evaluation: the methods (VLM-PLAN, VLM-PLAN with chain of thought, NL2PLAN,
-//! PDDL-ART zero-shot, stage 1 only, full PDDL-ART) and the metrics of one trial: F (a plan is found;
-//! for direct plans, the action sequence executes), T (the plan is trivial: empty), C (the
-//! plan, executed in the simulator, meets the task's success criteria; automatic, no human
-//! judgement). The success criteria are used here only, never by the pipeline.
+//! PDDL-ART zero-shot, stage 1 only, full PDDL-ART) and the metrics of one trial: F (a plan
+//! is found, the empty plan included as the paper counts it; for direct plans, the action
+//! sequence executes), T (the plan is trivial: empty), C (the plan, executed in the
+//! simulator, meets the task's success criteria; automatic, no human judgement). The
+//! success criteria are used here only, never by the pipeline.
 
 use serde::{Deserialize, Serialize};
 
@@ -55,7 +56,8 @@ impl EvalMethod {
 /// One trial's metrics.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
-    /// F: a plan was found (direct plans: the sequence executes).
+    /// F: a plan was found, the empty plan included as in the paper (direct plans: the
+    /// sequence executes).
     pub found: bool,
     /// T: the plan is empty (the goal already held).
     pub trivial: bool,
@@ -211,7 +213,9 @@ pub async fn trial(
                 _ => None,
             });
             let plan = record.result.plan.clone();
-            let mut outcome = judge(task, &plan, !plan.is_empty(), trivial.unwrap_or(false));
+            // As in the paper, a trivial (empty) plan counts as found: F includes T.
+            let trivial = trivial.unwrap_or(false);
+            let mut outcome = judge(task, &plan, !plan.is_empty() || trivial, trivial);
             outcome.unanswered = declined(&record.events);
             Some(TrialRun { outcome, events: Vec::new(), record: Some(record) })
         }

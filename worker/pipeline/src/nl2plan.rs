@@ -11,7 +11,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::reply::{PddlPair, first_json_object};
+use crate::reply::{PddlPair, first_json_object, form_end};
 
 /// Feedback rounds per stage (the paper limits NL2PLAN to 3).
 pub const ITERATIONS: usize = 3;
@@ -125,7 +125,8 @@ pub fn parse_named(text: &str, what: &str) -> Result<Vec<(String, String)>, Stri
     Ok(out)
 }
 
-/// The `(:keyword ...)` forms in `text` (comments skipped), each from its `(` to its `)`.
+/// The `(:keyword ...)` forms in `text` (comments skipped), each from its `(` to its `)`
+/// (unclosed: to the code fence that closes its block, or the end of the text).
 pub fn sections<'t>(text: &'t str, keyword: &str) -> Vec<&'t str> {
     let bytes = text.as_bytes();
     let mut out = Vec::new();
@@ -144,7 +145,7 @@ pub fn sections<'t>(text: &'t str, keyword: &str) -> Vec<&'t str> {
                 && !rest.as_bytes()[keyword.len()].is_ascii_alphanumeric()
                 && rest.as_bytes()[keyword.len()] != b'-'
             {
-                let end = balanced_end(bytes, i);
+                let end = form_end(bytes, i);
                 out.push(&text[i..end]);
                 i = end;
                 continue;
@@ -153,32 +154,6 @@ pub fn sections<'t>(text: &'t str, keyword: &str) -> Vec<&'t str> {
         i += 1;
     }
     out
-}
-
-/// Where the form opened at `open` ends (exclusive); the end of the text if unclosed.
-fn balanced_end(bytes: &[u8], open: usize) -> usize {
-    let mut depth = 0usize;
-    let mut i = open;
-    while i < bytes.len() {
-        match bytes[i] {
-            b';' => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'(' => depth += 1,
-            b')' => {
-                depth = depth.saturating_sub(1);
-                if depth == 0 {
-                    return i + 1;
-                }
-            }
-            _ => {}
-        }
-        i += 1;
-    }
-    bytes.len()
 }
 
 /// The body of the first `(:types ...)` section of a hierarchy reply.
@@ -226,14 +201,14 @@ pub fn parse_action(text: &str, action: &str) -> Result<ActionDraft, String> {
     Ok(ActionDraft { schema: schema.to_string(), predicates })
 }
 
-/// The top-level `( ... )` forms of `text`, whitespace-normalised.
+/// The top-level `( ... )` forms of `text`, whitespace-normalised, comments dropped.
 fn top_level_forms(text: &str) -> Vec<String> {
     let bytes = text.as_bytes();
     let mut out = Vec::new();
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'(' {
-            let end = balanced_end(bytes, i);
+            let end = form_end(bytes, i);
             let form: Vec<&str> =
                 text[i..end].lines().map(|l| l.split(';').next().unwrap_or_default()).collect();
             out.push(form.join(" ").split_whitespace().collect::<Vec<_>>().join(" "));

@@ -76,7 +76,7 @@ fn form_kind(form: &str) -> String {
 /// Where the form opened at `open` ends (exclusive): after its matching `)`, or, unclosed,
 /// at the code fence that closes its block, or at the end of the text. `;` comments are
 /// skipped.
-fn form_end(bytes: &[u8], open: usize) -> usize {
+pub(crate) fn form_end(bytes: &[u8], open: usize) -> usize {
     let mut depth = 0usize;
     let mut i = open;
     while i < bytes.len() {
