@@ -181,16 +181,13 @@ pub fn run(args: &EvalArgs) -> u8 {
                             *d += 1;
                             *d
                         });
+                        let bar = progress_bar(n.unwrap_or(0), total);
                         match &o.unanswered {
-                            Some(why) => errln!(
-                                "[{}/{total}] {} trial {k} {}: n/a ({why})",
-                                n.unwrap_or(0),
-                                task.spec.id,
-                                m.name()
-                            ),
+                            Some(why) => {
+                                errln!("{bar} {} trial {k} {}: n/a ({why})", task.spec.id, m.name())
+                            }
                             None => errln!(
-                                "[{}/{total}] {} trial {k} {}: F {} T {} C {}",
-                                n.unwrap_or(0),
+                                "{bar} {} trial {k} {}: F {} T {} C {}",
                                 task.spec.id,
                                 m.name(),
                                 u8::from(o.found),
@@ -240,6 +237,12 @@ pub fn run(args: &EvalArgs) -> u8 {
         errln!("wrote {}/results.md, results.csv, results.json", dir.display());
     }
     if errors.is_empty() { exit::OK } else { exit::INTERNAL }
+}
+
+/// `[########------------] 120/360`: how many trials are done, as a bar of 20.
+fn progress_bar(done: usize, total: usize) -> String {
+    let filled = (done * 20).checked_div(total).unwrap_or(20).min(20);
+    format!("[{}{}] {done}/{total}", "#".repeat(filled), "-".repeat(20 - filled))
 }
 
 fn task_order(tasks: &[sim::Task], id: &str) -> usize {
@@ -329,4 +332,17 @@ fn write_results(dir: &Path, table: &str, rows: &[TrialRow]) -> Result<(), Strin
     }
     w("results.csv", csv)?;
     w("results.json", serde_json::to_string_pretty(rows).unwrap_or_default())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::progress_bar;
+
+    #[test]
+    fn the_bar_fills_with_the_trials_done() {
+        assert_eq!(progress_bar(0, 360), "[--------------------] 0/360");
+        assert_eq!(progress_bar(180, 360), "[##########----------] 180/360");
+        assert_eq!(progress_bar(360, 360), "[####################] 360/360");
+        assert_eq!(progress_bar(0, 0), "[####################] 0/0");
+    }
 }
