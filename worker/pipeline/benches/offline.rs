@@ -13,7 +13,8 @@ mod native {
     use std::time::Duration;
 
     use criterion::{Criterion, criterion_group};
-    use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, run};
+    use pipeline::run::at_once;
+    use pipeline::{BuiltinProvider, Config, Input};
 
     pub fn bench(c: &mut Criterion) {
         let mut group = c.benchmark_group("offline_run");
@@ -27,16 +28,7 @@ mod native {
             };
             let input = Input::new(&demo, Some(&task));
             group.bench_function(id, |b| {
-                b.iter(|| {
-                    pipeline::ready::now(run(
-                        &input,
-                        &BuiltinProvider::new(),
-                        &NoFrames,
-                        &Config::default(),
-                        &CancelToken::new(),
-                        &mut |_| {},
-                    ))
-                })
+                b.iter(|| at_once(&input, &BuiltinProvider::new(), &Config::default()))
             });
         }
         group.finish();

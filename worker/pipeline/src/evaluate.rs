@@ -78,9 +78,9 @@ pub struct Outcome {
 /// Executes `plan` in `task` and judges it; `found` and `trivial` come from the method.
 pub fn judge(task: &sim::Task, plan: &[String], found: bool, trivial: bool) -> Outcome {
     let steps: Option<Vec<sim::Step>> = plan.iter().map(|s| sim::Step::parse(s)).collect();
-    let (aligned, failure, unmet, executes) = match steps {
-        None => (false, Some("a step is not `(action arg ...)`".to_string()), Vec::new(), false),
-        Some(steps) if steps.is_empty() => (false, None, Vec::new(), false),
+    let (aligned, failure, unmet) = match steps {
+        None => (false, Some("a step is not `(action arg ...)`".to_string()), Vec::new()),
+        Some(steps) if steps.is_empty() => (false, None, Vec::new()),
         Some(steps) => match task.execute(&steps) {
             Ok(run) => {
                 let unmet: Vec<String> = run
@@ -91,12 +91,11 @@ pub fn judge(task: &sim::Task, plan: &[String], found: bool, trivial: bool) -> O
                     .map(|c| c.criterion.clone())
                     .collect();
                 let ok = run.failure.is_none();
-                (ok && run.success.success, run.failure.map(|f| f.to_string()), unmet, ok)
+                (ok && run.success.success, run.failure.map(|f| f.to_string()), unmet)
             }
-            Err(e) => (false, Some(e.to_string()), Vec::new(), false),
+            Err(e) => (false, Some(e.to_string()), Vec::new()),
         },
     };
-    let _ = executes;
     Outcome { found, trivial, aligned, plan: plan.to_vec(), failure, unmet, unanswered: None }
 }
 

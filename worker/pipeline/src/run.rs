@@ -152,6 +152,19 @@ pub async fn run(
     }
 }
 
+/// Runs the pipeline with a provider that answers at once (built-in, scripted, replay): no
+/// frames, no cancellation, no progress, no executor. `None` if the provider waited.
+pub fn at_once(input: &Input<'_>, provider: &dyn Provider, config: &Config) -> Option<RunRecord> {
+    crate::ready::now(run(
+        input,
+        provider,
+        &crate::NoFrames,
+        config,
+        &CancelToken::new(),
+        &mut |_| {},
+    ))
+}
+
 impl Runner<'_, '_> {
     fn emit(&mut self, e: Event) {
         (self.sink)(&e);
@@ -184,21 +197,7 @@ impl Runner<'_, '_> {
 
     /// Asks the provider, records the exchange, and returns the reply text.
     async fn ask(&mut self, question: Question) -> Result<Option<String>, Stop> {
-        self.check_cancel()?;
-        let mut tools = Tools {
-            demo: self.input.demo,
-            execution: self.execution.as_ref(),
-            scene: self.input.sim_task.map(|t| &t.scene),
-            symbolic: self.symbolic.as_ref(),
-        };
-        let reply: Result<Reply, _> = {
-            let tools: &mut dyn ToolSet = &mut tools;
-            self.provider.ask(&question, tools, self.context()).await
-        };
-        let text = reply.as_ref().ok().map(|r| r.text.clone());
-        self.emit(Event::Asked { question, reply });
-        self.check_cancel()?;
-        Ok(text)
+        Ok(self.ask_all(vec![question]).await?.pop().flatten())
     }
 
     /// Asks several questions at once (bounded by the caller), records each exchange in the

@@ -7,7 +7,8 @@
 
 use pipeline::evaluate::judge;
 use pipeline::event::{Event, Stage};
-use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, run};
+use pipeline::run::at_once;
+use pipeline::{BuiltinProvider, Config, Input, NoFrames};
 
 fn block_on<F: Future>(future: F) -> F::Output {
     pipeline::ready::now(future).expect("the provider answers at once")
@@ -20,14 +21,7 @@ fn the_builtin_provider_does_every_task() {
         let demo =
             demo::record::record_without_images(&task, 0, &demo::Style::human(), 5.0).unwrap();
         let input = Input::new(&demo, Some(&task));
-        let record = block_on(run(
-            &input,
-            &BuiltinProvider::new(),
-            &NoFrames,
-            &Config::default(),
-            &CancelToken::new(),
-            &mut |_| {},
-        ));
+        let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
         let id = &task.spec.id;
         assert!(record.result.stopped.is_none(), "{id}: {:?}", record.result.stopped);
         let outcome = judge(&task, &record.result.plan, true, false);

@@ -8,7 +8,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use pipeline::evaluate::judge;
-use pipeline::{BuiltinProvider, CancelToken, Config, Input, NoFrames, run};
+use pipeline::run::at_once;
+use pipeline::{BuiltinProvider, Config, Input};
 
 fn new_tasks() -> Vec<sim::Task> {
     let text = include_str!("fixtures/new_tasks.json");
@@ -35,15 +36,7 @@ fn the_builtin_provider_does_new_tasks_from_their_demonstrations() {
             let demo = demo::record::record_without_images(&task, seed, &demo::Style::human(), 5.0)
                 .unwrap();
             let input = Input::new(&demo, Some(&task));
-            let record = pipeline::ready::now(run(
-                &input,
-                &BuiltinProvider::new(),
-                &NoFrames,
-                &Config::default(),
-                &CancelToken::new(),
-                &mut |_| {},
-            ))
-            .unwrap();
+            let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
             let o = judge(&task, &record.result.plan, true, false);
             report.push(format!("{id} seed {seed}: {} steps, C {}", o.plan.len(), o.aligned));
             if !o.aligned {

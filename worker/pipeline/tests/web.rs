@@ -4,41 +4,22 @@
 #![cfg(target_arch = "wasm32")]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use pipeline::{
-    BuiltinProvider, CancelToken, Config, Input, NoFrames, ReplayProvider, TaskText, run,
-};
+use pipeline::run::at_once;
+use pipeline::{BuiltinProvider, Config, Input, ReplayProvider};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_browser);
-
-fn block_on<F: Future>(future: F) -> F::Output {
-    pipeline::ready::now(future).expect("the provider answers at once")
-}
 
 #[wasm_bindgen_test]
 fn an_offline_run_finds_the_task_and_replays() {
     let task = sim::builtin_task("oil-cap").unwrap();
     let demo = demo::record::record_without_images(&task, 0, &demo::Style::human(), 1.0).unwrap();
     let input = Input::new(&demo, Some(&task));
-    let record = block_on(run(
-        &input,
-        &BuiltinProvider::new(),
-        &NoFrames,
-        &Config::default(),
-        &CancelToken::new(),
-        &mut |_| {},
-    ));
+    let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
     assert!(record.result.stopped.is_none(), "{:?}", record.result);
     let steps: Vec<sim::Step> =
         record.result.plan.iter().map(|s| sim::Step::parse(s).unwrap()).collect();
     assert!(task.execute(&steps).unwrap().success.success);
-    let again = block_on(run(
-        &input,
-        &ReplayProvider::new(&record),
-        &NoFrames,
-        &Config::default(),
-        &CancelToken::new(),
-        &mut |_| {},
-    ));
+    let again = at_once(&input, &ReplayProvider::new(&record), &Config::default()).unwrap();
     assert_eq!(again.to_json(), record.to_json());
 }

@@ -152,15 +152,9 @@ impl OfflineRun {
     /// Runs the pipeline: `{"plan", "stopped", "events", "record_bytes"}`.
     pub fn run(&self) -> String {
         let input = pipeline::Input::new(&self.demo, Some(&self.task));
-        let (provider, config, cancel) = (
-            pipeline::BuiltinProvider::new(),
-            pipeline::Config::default(),
-            pipeline::CancelToken::new(),
-        );
-        let mut sink = |_: &pipeline::Event| {};
-        let future =
-            pipeline::run(&input, &provider, &pipeline::NoFrames, &config, &cancel, &mut sink);
-        let Some(record) = pipeline::ready::now(future) else {
+        let provider = pipeline::BuiltinProvider::new();
+        let Some(record) = pipeline::run::at_once(&input, &provider, &pipeline::Config::default())
+        else {
             return serde_json::json!({ "error": "the built-in provider waited" }).to_string();
         };
         serde_json::json!({
