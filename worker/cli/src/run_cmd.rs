@@ -79,8 +79,12 @@ fn progress(e: &Event) {
     use pipeline::event::Event as E;
     match e {
         E::StageStarted { stage } => errln!("[{stage:?}] started"),
-        E::StageFinished { stage, passed, note } => {
-            let how = if *passed { "passed" } else { "did not pass" };
+        E::StageFinished { stage, passed, note, not_run } => {
+            let how = match (*passed, *not_run) {
+                (_, true) => "did not run",
+                (true, false) => "passed",
+                (false, false) => "did not pass",
+            };
             if note.is_empty() {
                 errln!("[{stage:?}] {how}");
             } else {
@@ -122,6 +126,7 @@ fn progress(e: &Event) {
             )
         }
         E::Asked { reply: Err(e), .. } => errln!("  no answer: {e}"),
+        E::NotChecked { step, reason, .. } => errln!("  step {step}: not checked: {reason}"),
         _ => {}
     }
 }
@@ -255,6 +260,12 @@ pub fn run(args: RunArgs) -> u8 {
         }
         for s in &record.result.plan {
             outln!("{s}");
+        }
+        for n in &record.result.not_run {
+            match n.step {
+                Some(step) => outln!("not run: [{:?}] step {step}: {}", n.stage, n.reason),
+                None => outln!("not run: [{:?}] {}", n.stage, n.reason),
+            }
         }
         outln!("wrote {}", args.out.display());
     }

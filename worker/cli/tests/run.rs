@@ -175,3 +175,43 @@ fn a_scripted_nl2plan_run_builds_its_files_and_plans() {
     assert_eq!(o.status.code(), Some(23));
     assert!(String::from_utf8_lossy(&o.stderr).contains("NL2PLAN builds its own files"));
 }
+
+#[test]
+fn every_check_runs_on_oil_filter_and_one_that_cannot_run_is_named() {
+    let dir = scratch("run-checks");
+    // Oil filter's `place` has an `exists` with several witnesses: stage 2 cross-validates
+    // its steps all the same.
+    let out = dir.join("filter");
+    let o = run(&["run", "oil-filter", "--out", out.to_str().unwrap()]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(stderr.contains("[CrossValidation] passed"), "{stderr}");
+    assert!(!stdout.contains("not run:"), "{stdout}");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let verdicts = record["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["event"] == "verdict" && e["stage"] == "cross_validation")
+        .count();
+    assert_eq!(verdicts, 7);
+
+    // A demo of a scene that is not built in: no plan can be executed, and the summary says
+    // which checks did not run.
+    let demo = dir.join("demo");
+    let o = run(&["demo", "record", "check-oil", "--seed", "1", "--out", demo.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let meta = demo.join("demo.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&meta).unwrap()).unwrap();
+    v["task"].as_object_mut().unwrap().remove("id");
+    std::fs::write(&meta, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let out = dir.join("own");
+    let o = run(&["run", demo.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(stderr.contains("[Execution] did not run: the demo's scene is not a built-in one"));
+    assert!(stdout.contains("\nnot run: [Execution] the demo's scene is not a built-in one"));
+    assert!(stdout.contains("\nnot run: [CrossValidation] the demo's scene is not a built-in"));
+}

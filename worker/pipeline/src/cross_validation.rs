@@ -24,6 +24,25 @@ pub fn demo_frame(demo: &Demo, sample: usize, before: bool) -> Option<FrameRef> 
     pick.map(|f| FrameRef::Demo { index: f.index, sample: f.sample })
 }
 
+/// Why the executed steps cannot be matched to the demonstration.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SegmentError {
+    /// DTW alignment failed.
+    #[error(transparent)]
+    Align(#[from] demo::AlignError),
+    /// The demo has no frames to show a segment's boundaries.
+    #[error("the demo has no frames")]
+    NoFrames,
+    /// The execution and the plan disagree on the number of steps.
+    #[error("{segments} executed steps were matched, but the plan has {steps}")]
+    StepCount {
+        /// Segments found (one per executed step).
+        segments: usize,
+        /// Steps of the plan's symbolic trajectory.
+        steps: usize,
+    },
+}
+
 /// The segments and predicate questions of every executed step.
 pub fn questions(
     task: &TaskText,
@@ -31,15 +50,21 @@ pub fn questions(
     scene: &SceneSpec,
     execution: &Execution,
     symbolic: &Symbolic,
-) -> Result<Vec<(Segment, Question)>, demo::AlignError> {
+) -> Result<Vec<(Segment, Question)>, SegmentError> {
     let segments = demo::align(demo, scene, execution, &dtw::Weights::default())?;
-    Ok(segments
+    if segments.len() != symbolic.steps.len() {
+        return Err(SegmentError::StepCount {
+            segments: segments.len(),
+            steps: symbolic.steps.len(),
+        });
+    }
+    segments
         .into_iter()
         .zip(&symbolic.steps)
         .enumerate()
-        .filter_map(|(k, (seg, sym))| {
-            let (a, b) =
-                (demo_frame(demo, seg.demo[0], true)?, demo_frame(demo, seg.demo[1], false)?);
+        .map(|(k, (seg, sym))| {
+            let a = demo_frame(demo, seg.demo[0], true).ok_or(SegmentError::NoFrames)?;
+            let b = demo_frame(demo, seg.demo[1], false).ok_or(SegmentError::NoFrames)?;
             let question = Question::EvaluatePredicates {
                 task: task.clone(),
                 step: k + 1,
@@ -52,7 +77,7 @@ pub fn questions(
                     FrameRef::Execution { sample: seg.execution[1] },
                 ],
             };
-            Some((seg, question))
+            Ok((seg, question))
         })
-        .collect())
+        .collect()
 }

@@ -149,8 +149,23 @@ pub enum Event {
         stage: Stage,
         /// Whether its check passed (possibly after corrections).
         passed: bool,
-        /// Why not, or what was skipped.
+        /// Why not, or what it did not check.
         #[serde(default, skip_serializing_if = "String::is_empty")]
         note: String,
+        /// Whether its check could not run at all (`note` says why); such a stage never
+        /// passes.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        not_run: bool,
+    },
+    /// A step that a stage could not check (its question got no usable answer).
+    NotChecked {
+        /// The stage.
+        stage: Stage,
+        /// The plan step, from 1.
+        step: usize,
+        /// The version whose plan it is.
+        version: usize,
+        /// Why.
+        reason: String,
     },
 }

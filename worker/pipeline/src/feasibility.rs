@@ -35,11 +35,22 @@ pub enum FeasibilityError {
 /// The planner's budget in a pipeline run: expansions, since the engine has no clock.
 pub const MAX_EXPANSIONS: u64 = 2_000_000;
 
+/// The verdict with what it was reached on.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    /// The verdict.
+    pub report: FeasibilityReport,
+    /// The ground task planned on.
+    pub task: planner::Task,
+    /// The plan's ground operators, as the planner applied them (empty unless `report.ok`).
+    pub ops: Vec<planner::task::OpId>,
+}
+
 /// Plans on `files`; `cancel` is polled during search.
 pub fn check(
     files: &PddlPair,
     cancel: &mut dyn FnMut() -> bool,
-) -> Result<(FeasibilityReport, planner::Task), FeasibilityError> {
+) -> Result<Planned, FeasibilityError> {
     let analysis = pddl::analyze(pddl::Input {
         domain: &files.domain,
         problem: Some(&files.problem),
@@ -57,6 +68,10 @@ pub fn check(
     let result = planner::search::search(&task, Mode::Satisficing, budget, &mut control);
     let report = PlanReport::new(&task, &result, false);
     let explanation = PlanReport::explanation(&result).unwrap_or_default();
+    let ops = match &result.outcome {
+        Outcome::Plan { ops, .. } => ops.clone(),
+        _ => Vec::new(),
+    };
     let (ok, plan, feedback) = match &result.outcome {
         Outcome::Plan { .. } => (true, report.plan.clone().unwrap_or_default(), String::new()),
         Outcome::Trivial => (
@@ -82,5 +97,5 @@ pub fn check(
         ),
     };
     let report = serde_json::to_value(&report).unwrap_or_default();
-    Ok((FeasibilityReport { ok, plan, report, feedback }, task))
+    Ok(Planned { report: FeasibilityReport { ok, plan, report, feedback }, task, ops })
 }

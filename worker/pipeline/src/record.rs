@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::event::Event;
+use crate::event::{Event, Stage};
 use crate::question::TaskText;
 use crate::reply::PddlPair;
 
@@ -42,6 +42,33 @@ impl Method {
         }
     }
 
+    /// The stages it runs, in order.
+    pub fn stages(self) -> &'static [Stage] {
+        use Stage::*;
+        match self {
+            Method::PddlArt => &[
+                Generate,
+                Syntax,
+                Feasibility,
+                InitialState,
+                PlanSemantics,
+                Execution,
+                CrossValidation,
+            ],
+            Method::Stage1 => &[Generate, Syntax, Feasibility, InitialState, PlanSemantics],
+            Method::ZeroShot => &[Generate],
+            Method::Nl2Plan => &[
+                Nl2PlanTypes,
+                Nl2PlanHierarchy,
+                Nl2PlanActions,
+                Nl2PlanActionConstruction,
+                Nl2PlanTask,
+                Syntax,
+                Feasibility,
+            ],
+        }
+    }
+
     /// The method called `name`.
     pub fn parse(name: &str) -> Option<Method> {
         Method::ALL.into_iter().find(|m| m.name() == name)
@@ -61,6 +88,58 @@ pub struct DemoRef {
     pub frames: usize,
 }
 
+/// A check that did not run, or a step that it did not check.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NotRun {
+    /// The stage.
+    pub stage: Stage,
+    /// The plan step, from 1, if only one step went unchecked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step: Option<usize>,
+    /// Why.
+    pub reason: String,
+}
+
+impl NotRun {
+    /// Every check of `method` that did not run in `events`, and every step a stage did not
+    /// check, in order; `stopped` says why the stages never reached did not run.
+    pub fn of(method: Method, events: &[Event], stopped: Option<&str>) -> Vec<NotRun> {
+        let mut out = Vec::new();
+        let mut finished = Vec::new();
+        for e in events {
+            match e {
+                Event::StageFinished { stage, not_run, note, .. } => {
+                    finished.push(*stage);
+                    if *not_run {
+                        out.push(NotRun { stage: *stage, step: None, reason: note.clone() });
+                    }
+                }
+                Event::NotChecked { stage, step, reason, .. } => {
+                    out.push(NotRun { stage: *stage, step: Some(*step), reason: reason.clone() })
+                }
+                Event::Unmatched { step, cost_per_sample, .. } => out.push(NotRun {
+                    stage: Stage::CrossValidation,
+                    step: Some(*step),
+                    reason: format!(
+                        "no demonstrated motion resembles it (DTW cost {cost_per_sample:.3} per sample)"
+                    ),
+                }),
+                _ => {}
+            }
+        }
+        for stage in method.stages() {
+            if !finished.contains(stage) {
+                let reason = match stopped {
+                    Some(why) => format!("the run stopped before it: {why}"),
+                    None => "the run ended before it".to_string(),
+                };
+                out.push(NotRun { stage: *stage, step: None, reason });
+            }
+        }
+        out
+    }
+}
+
 /// The outcome.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
@@ -73,6 +152,9 @@ pub struct RunResult {
     /// Why the run stopped early, if it did.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped: Option<String>,
+    /// The checks that did not run and the steps left unchecked (none: every check ran).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub not_run: Vec<NotRun>,
 }
 
 /// A run, recorded.

@@ -15,9 +15,9 @@ use crate::cancel::CancelToken;
 use crate::event::{Event, Stage};
 use crate::provider::{Context, FrameSource, Provider, Reply};
 use crate::question::{Check, FrameRef, Question, TaskText};
-use crate::record::{DemoRef, FORMAT, Method, RunRecord, RunResult, VERSION};
+use crate::record::{DemoRef, FORMAT, Method, NotRun, RunRecord, RunResult, VERSION};
 use crate::reply::{PddlPair, extract_pddl};
-use crate::symbolic::Symbolic;
+use crate::symbolic::{Symbolic, SymbolicError};
 use crate::tools::Tools;
 use crate::version::History;
 use crate::{feasibility, syntax};
@@ -97,8 +97,9 @@ struct Runner<'a, 'b> {
     plan: Vec<String>,
     /// The latest execution.
     execution: Option<sim::Execution>,
-    /// The latest plan's symbolic trajectory and its ground task.
-    symbolic: Option<Symbolic>,
+    /// The latest plan's symbolic trajectory, or why it could not be built (`None`: no
+    /// plan yet).
+    symbolic: Option<Result<Symbolic, SymbolicError>>,
 }
 
 /// Runs the pipeline and returns its record.
@@ -146,6 +147,7 @@ pub async fn run(
             files: r.history.latest().map(|v| v.files.clone()),
             plan: r.plan.clone(),
             version: r.history.latest().map(|v| v.number),
+            not_run: NotRun::of(config.method, &r.events, stopped.as_deref()),
             stopped,
         },
         events: r.events,
@@ -169,6 +171,21 @@ impl Runner<'_, '_> {
     fn emit(&mut self, e: Event) {
         (self.sink)(&e);
         self.events.push(e);
+    }
+
+    /// Ends `stage`: passed or not, with a note.
+    fn finished(&mut self, stage: Stage, passed: bool, note: impl Into<String>) {
+        self.emit(Event::StageFinished { stage, passed, note: note.into(), not_run: false });
+    }
+
+    /// Ends `stage` as a failure whose check could not run at all, saying why.
+    fn not_run(&mut self, stage: Stage, reason: impl Into<String>) {
+        self.emit(Event::StageFinished {
+            stage,
+            passed: false,
+            note: reason.into(),
+            not_run: true,
+        });
     }
 
     fn check_cancel(&self) -> Result<(), Stop> {
@@ -212,7 +229,7 @@ impl Runner<'_, '_> {
                     demo: self.input.demo,
                     execution: self.execution.as_ref(),
                     scene,
-                    symbolic: self.symbolic.as_ref(),
+                    symbolic: self.symbolic.as_ref().and_then(|s| s.as_ref().ok()),
                 })
                 .collect();
             let context = self.context();
@@ -262,11 +279,7 @@ impl Runner<'_, '_> {
         if let Some(files) = self.input.start_from.clone() {
             let version = self.history.push(files, None);
             self.emit_version(version);
-            self.emit(Event::StageFinished {
-                stage: Stage::Generate,
-                passed: true,
-                note: "the user's own files".into(),
-            });
+            self.finished(Stage::Generate, true, "the user's own files");
             return Ok(());
         }
         let keyframes = crate::evaluate::keyframes(self.input.demo);
@@ -285,11 +298,7 @@ impl Runner<'_, '_> {
                 Ok(files) => {
                     let version = self.history.push(files, None);
                     self.emit_version(version);
-                    self.emit(Event::StageFinished {
-                        stage: Stage::Generate,
-                        passed: true,
-                        note: String::new(),
-                    });
+                    self.finished(Stage::Generate, true, "");
                     return Ok(());
                 }
                 Err(e) => {
@@ -298,11 +307,7 @@ impl Runner<'_, '_> {
                 }
             }
         }
-        self.emit(Event::StageFinished {
-            stage: Stage::Generate,
-            passed: false,
-            note: "no usable draft".into(),
-        });
+        self.finished(Stage::Generate, false, "no usable draft");
         Err(Stop::Reason("PDDLGen gave no usable draft".into()))
     }
 
@@ -361,12 +366,12 @@ impl Runner<'_, '_> {
         let cancel = self.cancel.clone();
         let mut poll = move || cancel.is_cancelled();
         match feasibility::check(&files, &mut poll) {
-            Ok((report, task)) => {
+            Ok(feasibility::Planned { report, task, ops }) => {
                 self.check_cancel()?;
                 let feedback = (!report.ok).then(|| report.feedback.clone());
                 if report.ok {
                     self.plan = report.plan.clone();
-                    self.symbolic = Symbolic::new(&task, &self.plan).ok();
+                    self.symbolic = Some(Symbolic::new(&task, &ops));
                 }
                 let version = self.version();
                 self.emit(Event::Planner { version, report });

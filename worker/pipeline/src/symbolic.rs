@@ -3,10 +3,9 @@
 //! each step. It answers the temporal tool (the most recent truth value of an atom up to a
 //! step) and gives cross-validation its predicates.
 
-use std::collections::HashMap;
-
 use planner::Task;
 use planner::search::state;
+use planner::task::OpId;
 use serde::{Deserialize, Serialize};
 
 /// One step, symbolically.
@@ -32,36 +31,26 @@ pub struct Symbolic {
     states: Vec<Vec<u64>>,
 }
 
-/// Why the plan does not run symbolically (the planner produced it, so this is a bug or a
-/// plan from elsewhere).
+/// Why a plan's operators do not run symbolically (the planner produced them, so this is a
+/// bug).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum SymbolicError {
-    /// A step names no operator of the task.
-    #[error("step {step}, `{action}`, is not an action of the grounded task")]
-    UnknownStep {
+    /// A step's operator is not one of the task's.
+    #[error("step {step}: operator {op} is not one of the grounded task's")]
+    UnknownOperator {
         /// The step, from 1.
         step: usize,
-        /// The step as written.
-        action: String,
+        /// The operator's index.
+        op: OpId,
     },
-    /// A step is not applicable.
+    /// A step's operator is not applicable.
     #[error("step {step}, `{action}`, is not applicable in the state the plan reaches")]
     Inapplicable {
         /// The step, from 1.
         step: usize,
-        /// The step as written.
+        /// The step's operator, `(action arg ...)`.
         action: String,
     },
-}
-
-fn op_name(task: &Task, op: &planner::task::Operator) -> String {
-    let mut s = format!("({}", task.actions.get(op.action as usize).map_or("?", String::as_str));
-    for &a in &op.args {
-        s.push(' ');
-        s.push_str(task.objects.get(a as usize).map_or("?", String::as_str));
-    }
-    s.push(')');
-    s.to_ascii_lowercase()
 }
 
 fn holds(s: &[u64], f: u32) -> bool {
@@ -69,24 +58,22 @@ fn holds(s: &[u64], f: u32) -> bool {
 }
 
 impl Symbolic {
-    /// Runs `plan` on `task`.
-    pub fn new(task: &Task, plan: &[String]) -> Result<Symbolic, SymbolicError> {
-        let by_name: HashMap<String, usize> = task
-            .ops
-            .iter()
-            .enumerate()
-            .filter(|(_, op)| !op.artificial)
-            .map(|(k, op)| (op_name(task, op), k))
-            .collect();
+    /// Runs the plan given as the ground operators that the planner applied (operators
+    /// split from one action share its name, so the name alone does not say which ran; a
+    /// plan written as text resolves through [`planner::resolve_plan`]).
+    pub fn new(task: &Task, ops: &[OpId]) -> Result<Symbolic, SymbolicError> {
         let mut states = vec![state::initial_state(task)];
-        let mut steps = Vec::with_capacity(plan.len());
-        for (k, text) in plan.iter().enumerate() {
-            let key = text.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase();
-            let err = || SymbolicError::UnknownStep { step: k + 1, action: text.clone() };
-            let op = by_name.get(&key).and_then(|&i| task.ops.get(i)).ok_or_else(err)?;
+        let mut steps = Vec::with_capacity(ops.len());
+        for (k, &id) in ops.iter().enumerate() {
+            let op = task
+                .ops
+                .get(id as usize)
+                .filter(|op| !op.artificial)
+                .ok_or(SymbolicError::UnknownOperator { step: k + 1, op: id })?;
+            let key = planner::resolve::step_key(&task.op_name(id));
             let before = states.last().cloned().unwrap_or_default();
             if !state::applicable(op, &before) {
-                return Err(SymbolicError::Inapplicable { step: k + 1, action: text.clone() });
+                return Err(SymbolicError::Inapplicable { step: k + 1, action: key });
             }
             let name = |f: &u32| task.facts.get(*f as usize).cloned().unwrap_or_default();
             let not = |f: &u32| format!("(not {})", name(f));

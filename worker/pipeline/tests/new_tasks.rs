@@ -7,21 +7,12 @@
 #![cfg(not(target_arch = "wasm32"))] // Native tests; the pipeline's wasm tests are in web.rs.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
+mod common;
+
+use common::new_tasks;
 use pipeline::evaluate::judge;
 use pipeline::run::at_once;
 use pipeline::{BuiltinProvider, Config, Input};
-
-fn new_tasks() -> Vec<sim::Task> {
-    let text = include_str!("fixtures/new_tasks.json");
-    let specs: Vec<sim::task::TaskSpec> = serde_json::from_str(text).unwrap();
-    specs
-        .into_iter()
-        .map(|spec| {
-            let scene = sim::task::builtin_scene(&spec.scene).unwrap();
-            sim::Task { spec, scene, reference_domain: "", reference_problem: "" }
-        })
-        .collect()
-}
 
 #[test]
 fn the_builtin_provider_does_new_tasks_from_their_demonstrations() {

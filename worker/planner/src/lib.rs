@@ -5,9 +5,11 @@
 
 pub mod ground;
 pub mod report;
+pub mod resolve;
 pub mod task;
 
 pub use ground::{GroundError, ground};
+pub use resolve::{ResolveError, resolve_plan};
 pub use task::Task;
 pub mod heuristics;
 pub mod search;

@@ -30,19 +30,12 @@ impl Rng {
 /// Executes `plan` by name in the ground task: a step is applicable if some operator with
 /// its name is (operators split from one action share the name).
 fn ground_verdict(task: &Task, plan: &[OpId]) -> bool {
+    let names: Vec<String> = plan.iter().map(|&o| task.op_name(o)).collect();
+    let Ok(ops) = planner::resolve_plan(task, &names) else { return false };
     let mut state = initial_state(task);
     let mut next = Vec::new();
-    for &o in plan {
-        let name = task.op_name(o);
-        let Some(op) = task
-            .ops
-            .iter()
-            .enumerate()
-            .find(|(i, op)| task.op_name(*i as u32) == name && applicable(op, &state))
-        else {
-            return false;
-        };
-        apply(op.1, &state, &mut next);
+    for o in ops {
+        apply(&task.ops[o as usize], &state, &mut next);
         std::mem::swap(&mut state, &mut next);
     }
     // A disjunctive goal is reached through an artificial operator.

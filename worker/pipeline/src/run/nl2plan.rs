@@ -62,22 +62,18 @@ impl Runner<'_, '_> {
             match self.nl2plan_stage(stage, known, &read_action).await? {
                 Some(action) => domain.add(action),
                 None => {
-                    self.emit(Event::StageFinished {
-                        stage: Stage::Nl2PlanActionConstruction,
-                        passed: false,
-                        note: format!("no usable schema for `{name}`"),
-                    });
+                    self.finished(
+                        Stage::Nl2PlanActionConstruction,
+                        false,
+                        format!("no usable schema for `{name}`"),
+                    );
                     return Err(Stop::Reason(format!(
                         "NL2PLAN's action construction gave no usable schema for `{name}`"
                     )));
                 }
             }
         }
-        self.emit(Event::StageFinished {
-            stage: Stage::Nl2PlanActionConstruction,
-            passed: true,
-            note: String::new(),
-        });
+        self.finished(Stage::Nl2PlanActionConstruction, true, "");
 
         self.emit(Event::StageStarted { stage: Stage::Nl2PlanTask });
         let domain_text = domain.text();
@@ -97,21 +93,13 @@ impl Runner<'_, '_> {
         self.emit_version(version);
         self.emit(Event::StageStarted { stage: Stage::Syntax });
         let ok = self.check_syntax();
-        self.emit(Event::StageFinished {
-            stage: Stage::Syntax,
-            passed: ok,
-            note: if ok { String::new() } else { "errors remain".into() },
-        });
+        self.finished(Stage::Syntax, ok, if ok { String::new() } else { "errors remain".into() });
         if !ok {
             return Err(Stop::Reason("NL2PLAN's files have syntax errors".into()));
         }
         self.emit(Event::StageStarted { stage: Stage::Feasibility });
         let verdict = self.plan_latest()?;
-        self.emit(Event::StageFinished {
-            stage: Stage::Feasibility,
-            passed: verdict.is_none(),
-            note: verdict.unwrap_or_default(),
-        });
+        self.finished(Stage::Feasibility, verdict.is_none(), verdict.unwrap_or_default());
         Ok(())
     }
 
@@ -119,15 +107,11 @@ impl Runner<'_, '_> {
     fn finish<T>(&mut self, stage: Stage, result: Result<Option<T>, Stop>) -> Result<T, Stop> {
         match result? {
             Some(value) => {
-                self.emit(Event::StageFinished { stage, passed: true, note: String::new() });
+                self.finished(stage, true, "");
                 Ok(value)
             }
             None => {
-                self.emit(Event::StageFinished {
-                    stage,
-                    passed: false,
-                    note: "no usable answer".into(),
-                });
+                self.finished(stage, false, "no usable answer");
                 Err(Stop::Reason(format!("NL2PLAN's {} gave no usable answer", describe(stage))))
             }
         }

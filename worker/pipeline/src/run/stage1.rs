@@ -13,20 +13,12 @@ impl Runner<'_, '_> {
         let mut round = 0;
         loop {
             if self.check_syntax() {
-                self.emit(Event::StageFinished {
-                    stage: Stage::Syntax,
-                    passed: true,
-                    note: String::new(),
-                });
+                self.finished(Stage::Syntax, true, "");
                 return Ok(());
             }
             round += 1;
             if round > self.config.rounds_per_check {
-                self.emit(Event::StageFinished {
-                    stage: Stage::Syntax,
-                    passed: false,
-                    note: "errors remain".into(),
-                });
+                self.finished(Stage::Syntax, false, "errors remain");
                 return Err(Stop::Reason("the files still have syntax errors".into()));
             }
             let rendered = self
@@ -50,11 +42,7 @@ impl Runner<'_, '_> {
         while let Some(why) = feedback {
             round += 1;
             if round > self.config.rounds_per_check {
-                self.emit(Event::StageFinished {
-                    stage: Stage::Feasibility,
-                    passed: false,
-                    note: why,
-                });
+                self.finished(Stage::Feasibility, false, why);
                 return Err(Stop::Reason("no plan".into()));
             }
             if !self.correct(Check::Feasibility, round, why.clone(), Vec::new()).await? {
@@ -67,11 +55,7 @@ impl Runner<'_, '_> {
                 Some("the corrected files have syntax errors".into())
             };
         }
-        self.emit(Event::StageFinished {
-            stage: Stage::Feasibility,
-            passed: true,
-            note: String::new(),
-        });
+        self.finished(Stage::Feasibility, true, "");
         Ok(())
     }
 
@@ -86,19 +70,11 @@ impl Runner<'_, '_> {
         let mut round = 0;
         loop {
             let Some((question, frames)) = make(self) else {
-                self.emit(Event::StageFinished {
-                    stage,
-                    passed: true,
-                    note: "skipped: nothing to check against".into(),
-                });
+                self.not_run(stage, "nothing to check against (no frame or no plan)");
                 return Ok(());
             };
             let Some(text) = self.ask(question).await? else {
-                self.emit(Event::StageFinished {
-                    stage,
-                    passed: false,
-                    note: "the model did not answer".into(),
-                });
+                self.finished(stage, false, "the model did not answer");
                 return Ok(());
             };
             let version = self.version();
@@ -106,11 +82,7 @@ impl Runner<'_, '_> {
                 Ok(v) => v.mismatches,
                 Err(e) => {
                     self.emit(Event::UnusableReply { reason: e.to_string() });
-                    self.emit(Event::StageFinished {
-                        stage,
-                        passed: false,
-                        note: "unusable verdict".into(),
-                    });
+                    self.finished(stage, false, "unusable verdict");
                     return Ok(());
                 }
             };
@@ -121,16 +93,12 @@ impl Runner<'_, '_> {
                 mismatches: mismatches.clone(),
             });
             if mismatches.is_empty() {
-                self.emit(Event::StageFinished { stage, passed: true, note: String::new() });
+                self.finished(stage, true, "");
                 return Ok(());
             }
             round += 1;
             if round > self.config.rounds_per_check {
-                self.emit(Event::StageFinished {
-                    stage,
-                    passed: false,
-                    note: "mismatches remain".into(),
-                });
+                self.finished(stage, false, "mismatches remain");
                 return Ok(());
             }
             let feedback = format!(
@@ -139,11 +107,7 @@ impl Runner<'_, '_> {
                 mismatches.join("\n- ")
             );
             if self.correct(check, round, feedback, frames).await? && !self.recheck()? {
-                self.emit(Event::StageFinished {
-                    stage,
-                    passed: false,
-                    note: "the correction broke the files".into(),
-                });
+                self.finished(stage, false, "the correction broke the files");
                 return Err(Stop::Reason(format!(
                     "the {} correction left no plan",
                     check.describe()
@@ -154,7 +118,7 @@ impl Runner<'_, '_> {
                 let note = format!(
                     "corrected in round {round}; not re-checked (the round limit is reached)"
                 );
-                self.emit(Event::StageFinished { stage, passed: true, note });
+                self.finished(stage, true, note);
                 return Ok(());
             }
         }

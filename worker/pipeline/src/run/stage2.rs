@@ -28,13 +28,10 @@ impl Runner<'_, '_> {
     pub(super) async fn stage_execution(&mut self) -> Result<(), Stop> {
         self.emit(Event::StageStarted { stage: Stage::Execution });
         if self.input.sim_task.is_none() {
-            self.emit(Event::StageFinished {
-                stage: Stage::Execution,
-                passed: false,
-                note:
-                    "skipped: the demo's scene is not a built-in one, so plans cannot be executed"
-                        .into(),
-            });
+            self.not_run(
+                Stage::Execution,
+                "the demo's scene is not a built-in one, so plans cannot be executed",
+            );
             return Ok(());
         }
         let mut feedback = self.execute()?;
@@ -42,11 +39,7 @@ impl Runner<'_, '_> {
         while let Some(why) = feedback {
             round += 1;
             if round > self.config.rounds_per_check {
-                self.emit(Event::StageFinished {
-                    stage: Stage::Execution,
-                    passed: false,
-                    note: "the plan still fails".into(),
-                });
+                self.finished(Stage::Execution, false, "the plan still fails");
                 return Ok(());
             }
             if !self.correct(Check::Execution, round, why.clone(), Vec::new()).await? {
@@ -54,43 +47,41 @@ impl Runner<'_, '_> {
                 continue;
             }
             if !self.recheck()? {
-                self.emit(Event::StageFinished {
-                    stage: Stage::Execution,
-                    passed: false,
-                    note: "the correction left no plan".into(),
-                });
+                self.finished(Stage::Execution, false, "the correction left no plan");
                 return Err(Stop::Reason("the execution correction left no plan".into()));
             }
             feedback = self.execute()?;
         }
-        self.emit(Event::StageFinished {
-            stage: Stage::Execution,
-            passed: true,
-            note: String::new(),
-        });
+        self.finished(Stage::Execution, true, "");
         Ok(())
     }
 
+    /// Why cross-validation cannot run on the latest plan, if it cannot.
+    fn cross_validation_blocked(&self) -> Option<String> {
+        if self.input.sim_task.is_none() {
+            return Some("the demo's scene is not a built-in one, so no plan was executed".into());
+        }
+        match (&self.execution, &self.symbolic) {
+            (None, _) => Some("the plan was not executed".into()),
+            (Some(run), _) if run.failure.is_some() => Some("the plan does not execute".into()),
+            (_, None) => Some("there is no plan".into()),
+            (_, Some(Err(e))) => Some(format!("the plan's symbolic trajectory failed: {e}")),
+            (Some(_), Some(Ok(_))) => None,
+        }
+    }
+
     pub(super) async fn stage_cross_validation(&mut self) -> Result<(), Stop> {
-        self.emit(Event::StageStarted { stage: Stage::CrossValidation });
-        let (Some(task), Some(run), Some(sym)) =
-            (self.input.sim_task, self.execution.as_ref(), self.symbolic.as_ref())
-        else {
-            self.emit(Event::StageFinished {
-                stage: Stage::CrossValidation,
-                passed: false,
-                note: "skipped: no execution to compare".into(),
-            });
-            return Ok(());
-        };
-        if run.failure.is_some() {
-            self.emit(Event::StageFinished {
-                stage: Stage::CrossValidation,
-                passed: false,
-                note: "skipped: the plan does not execute".into(),
-            });
+        let stage = Stage::CrossValidation;
+        self.emit(Event::StageStarted { stage });
+        if let Some(why) = self.cross_validation_blocked() {
+            self.not_run(stage, why);
             return Ok(());
         }
+        let (Some(task), Some(run), Some(Ok(sym))) =
+            (self.input.sim_task, self.execution.as_ref(), self.symbolic.as_ref())
+        else {
+            return Ok(()); // Excluded by `cross_validation_blocked`.
+        };
         let pairs = match cross_validation::questions(
             &self.input.task,
             self.input.demo,
@@ -100,17 +91,15 @@ impl Runner<'_, '_> {
         ) {
             Ok(p) => p,
             Err(e) => {
-                self.emit(Event::StageFinished {
-                    stage: Stage::CrossValidation,
-                    passed: false,
-                    note: format!("no segments: {e}"),
-                });
+                self.not_run(stage, format!("no demo segments: {e}"));
                 return Ok(());
             }
         };
         // Steps are evaluated `concurrency` at a time; the answers are handled in step order
         // and the first mismatch is corrected (Algorithm 1's `break`): answers after it in
         // the same batch are recorded but not used.
+        let mut unmatched = Vec::new();
+        let mut unchecked = Vec::new();
         let mut steps = pairs.into_iter().enumerate().peekable();
         while steps.peek().is_some() {
             let mut batch = Vec::new();
@@ -124,6 +113,7 @@ impl Runner<'_, '_> {
                     // against.
                     let version = self.version();
                     self.emit(Event::Unmatched { step, version, cost_per_sample: cost });
+                    unmatched.push(step);
                     continue;
                 }
                 batch.push((k, question));
@@ -132,17 +122,25 @@ impl Runner<'_, '_> {
             let answers = self.ask_all(questions).await?;
             for ((k, question), text) in batch.into_iter().zip(answers) {
                 let step = k + 1;
-                let Some(text) = text else { continue };
                 let version = self.version();
-                let mismatches = match extract_verdict(&text) {
-                    Ok(v) => v.mismatches,
-                    Err(e) => {
+                let verdict = match text.as_deref().map(extract_verdict) {
+                    None => Err("the model did not answer".to_string()),
+                    Some(Err(e)) => {
                         self.emit(Event::UnusableReply { reason: e.to_string() });
+                        Err(format!("unusable verdict: {e}"))
+                    }
+                    Some(Ok(v)) => Ok(v.mismatches),
+                };
+                let mismatches = match verdict {
+                    Ok(m) => m,
+                    Err(reason) => {
+                        self.emit(Event::NotChecked { stage, step, version, reason });
+                        unchecked.push(step);
                         continue;
                     }
                 };
                 self.emit(Event::Verdict {
-                    stage: Stage::CrossValidation,
+                    stage,
                     version,
                     step: Some(step),
                     mismatches: mismatches.clone(),
@@ -151,7 +149,8 @@ impl Runner<'_, '_> {
                     continue;
                 }
                 if self.config.rounds_per_check == 0 {
-                    break;
+                    self.finished(stage, false, format!("mismatches at step {step}"));
+                    return Ok(());
                 }
                 let Question::EvaluatePredicates { demo, execution, action, .. } = question else {
                     continue;
@@ -166,28 +165,33 @@ impl Runner<'_, '_> {
                 if self.correct(Check::CrossValidation, 1, feedback, frames).await?
                     && !self.recheck()?
                 {
-                    self.emit(Event::StageFinished {
-                        stage: Stage::CrossValidation,
-                        passed: false,
-                        note: "the correction left no plan".into(),
-                    });
+                    self.finished(stage, false, "the correction left no plan");
                     return Err(Stop::Reason(
                         "the cross-validation correction left no plan".into(),
                     ));
                 }
-                self.emit(Event::StageFinished {
-                    stage: Stage::CrossValidation,
-                    passed: false,
-                    note: format!("corrected after step {step}"),
-                });
+                self.finished(stage, false, format!("corrected after step {step}"));
                 return Ok(());
             }
         }
-        self.emit(Event::StageFinished {
-            stage: Stage::CrossValidation,
-            passed: true,
-            note: String::new(),
-        });
+        let mut notes = Vec::new();
+        if !unchecked.is_empty() {
+            notes.push(format!("{} not cross-validated: no usable answer", steps_list(&unchecked)));
+        }
+        if !unmatched.is_empty() {
+            notes.push(format!(
+                "{} not cross-validated: no demonstrated motion resembles them",
+                steps_list(&unmatched)
+            ));
+        }
+        self.finished(stage, unchecked.is_empty(), notes.join("; "));
         Ok(())
     }
+}
+
+/// `step 3` or `steps 3, 5, 8`.
+fn steps_list(steps: &[usize]) -> String {
+    let list: Vec<String> = steps.iter().map(usize::to_string).collect();
+    let noun = if steps.len() == 1 { "step" } else { "steps" };
+    format!("{noun} {}", list.join(", "))
 }
