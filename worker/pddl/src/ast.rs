@@ -8,7 +8,9 @@ use crate::span::Span;
 
 /// An identifier as written, compared case-insensitively (ASCII).
 ///
-/// For variables the text excludes the leading `?`; for requirements, the leading `:`.
+/// For variables the text excludes the leading `?` and the span includes it (a diagnostic on
+/// a variable points at its `?` and underlines the whole `?name`); for requirements the text
+/// excludes the leading `:`.
 #[derive(Clone, Debug)]
 pub struct Name {
     /// The original spelling.

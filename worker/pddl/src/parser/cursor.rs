@@ -246,10 +246,7 @@ impl<'s> Parser<'s> {
             .map(|t| {
                 let w = &self.text[t.span.range()];
                 match w.strip_prefix('?') {
-                    Some(v) => Term::Var(Name::from_source(
-                        v,
-                        Span::new(t.span.start as usize + 1, t.span.end as usize),
-                    )),
+                    Some(v) => Term::Var(Name::from_source(v, t.span)),
                     None => Term::Const(Name::from_source(w, t.span)),
                 }
             })

@@ -79,10 +79,7 @@ impl<'s> Parser<'s> {
                     );
                     return None;
                 }
-                return Some(Name::from_source(
-                    v,
-                    Span::new(span.start as usize + 1, span.end as usize),
-                ));
+                return Some(Name::from_source(v, span));
             }
             let d = Diagnostic::error(
                 DiagnosticKind::ExpectedVariable,
@@ -162,10 +159,7 @@ impl<'s> Parser<'s> {
                 self.error(DiagnosticKind::ExpectedVariable, span, "`?` without a variable name");
                 return None;
             }
-            return Some(Term::Var(Name::new(
-                v,
-                Span::new(span.start as usize + 1, span.end as usize),
-            )));
+            return Some(Term::Var(Name::new(v, span)));
         }
         if text.starts_with(':') || text == "-" {
             let problem = name_problem(text).unwrap_or("not a term");
