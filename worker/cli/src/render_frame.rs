@@ -3,9 +3,9 @@
 
 use std::path::Path;
 
-use render::{Camera, RenderError, Renderer};
+use render::{RenderError, Renderer};
+use scene::{Camera, SceneSpec};
 use sim::Sample;
-use sim::scene::SceneSpec;
 
 use crate::exit;
 use crate::output::{errln, outln};
@@ -22,7 +22,7 @@ impl<'a> Frames<'a> {
     /// A renderer for `scene`, or the exit code after saying why there is none.
     pub fn new(scene: &'a SceneSpec) -> Result<Frames<'a>, u8> {
         let renderer = Renderer::new_headless().map_err(|e| render_error(&e))?;
-        Ok(Frames { renderer, scene, camera: sim::frame::camera(&scene.camera) })
+        Ok(Frames { renderer, scene, camera: scene.camera.to_camera() })
     }
 
     /// The PNG of the world in state `sample`.

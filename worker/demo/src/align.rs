@@ -7,8 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use dtw::{DtwError, Pose, Sample, Weights, relative_to, subsequence_dtw};
-use sim::scene::SceneSpec;
+use dtw::{DtwError, Sample, Weights, relative_to, subsequence_dtw};
+use scene::{Pose, SceneSpec};
 use sim::{Execution, Step};
 
 use crate::format::{Demo, PoseRecord, TrajectoryPoint};
@@ -126,7 +126,7 @@ pub fn align(
                 demo.trajectory
                     .first()
                     .and_then(|p| p.objects.get(name))
-                    .map_or(Pose::IDENTITY, pose_of),
+                    .map_or(Pose::IDENTITY, PoseRecord::to_pose),
                 execution.samples.first().and_then(|s| s.objects.get(*index)).map_or(
                     Pose::IDENTITY,
                     |p| Pose {
@@ -230,12 +230,8 @@ fn pose_record(p: &sim::sample::Pose7) -> PoseRecord {
     }
 }
 
-fn pose_of(p: &PoseRecord) -> Pose {
-    Pose { translation_m: p.xyz_m.map(|x| x as f32), rotation_xyzw: p.xyzw.map(|x| x as f32) }
-}
-
 fn demo_sample(p: &TrajectoryPoint) -> Sample {
-    let pose = pose_of(&p.ee);
+    let pose = p.ee.to_pose();
     Sample {
         position_m: pose.translation_m,
         rotation_xyzw: pose.rotation_xyzw,

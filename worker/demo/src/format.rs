@@ -28,13 +28,33 @@ pub const TRAJECTORY_FILE: &str = "trajectory.jsonl";
 /// The default frames folder.
 pub const FRAMES_DIR: &str = "frames";
 
-/// A pose: position in metres and a unit quaternion `x y z w`.
+/// A measured pose as the demo file records it: position in metres and a unit quaternion
+/// `x y z w`.
+///
+/// It is f64, unlike the engine's f32 [`scene::Pose`]: a demo file is an interchange
+/// format (recorders other than ours write JSON numbers with more digits than f32 keeps),
+/// our recorder computes the noisy measurement and the camera's pose in f64 (quaternions
+/// renormalised there), and a demo read back must equal the demo written, number for number
+/// (serde_json's exact f64 round trips). So a record keeps the file's numbers as they are;
+/// they are narrowed to f32 only where the engine uses them ([`PoseRecord::to_pose`]).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PoseRecord {
     /// Position, metres.
     pub xyz_m: [f64; 3],
     /// Orientation, unit quaternion `x y z w`.
     pub xyzw: [f64; 4],
+}
+
+impl PoseRecord {
+    /// The pose in the engine's f32 (each component rounded to the nearest f32; the
+    /// quaternion is not renormalised).
+    #[must_use]
+    pub fn to_pose(&self) -> scene::Pose {
+        scene::Pose {
+            translation_m: self.xyz_m.map(|x| x as f32),
+            rotation_xyzw: self.xyzw.map(|x| x as f32),
+        }
+    }
 }
 
 /// The task, as a user states it.

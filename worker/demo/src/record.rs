@@ -3,9 +3,9 @@
 //! keyframes, the camera, the ground-truth step ranges); the caller renders the frames at
 //! the samples [`Draft::frame_samples`] lists and hands the PNGs back to [`Draft::finish`].
 
+use scene::{CameraSpec, PlaceKind, SceneSpec};
 use sim::geometry::Rng;
 use sim::sample::Pose7;
-use sim::scene::{CameraSpec, PlaceKind, SceneSpec};
 use sim::success::SuccessReport;
 use sim::{Failure, Sample, StepRecord, Task, World, execute_with};
 

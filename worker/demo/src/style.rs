@@ -3,12 +3,12 @@
 //! directions, and waypoint jitter. Applied to Λ's motions as a [`MotionFilter`], so the
 //! demonstration does the same task by a visibly different trajectory.
 
+use scene::{PlaceKind, SceneSpec};
 use serde::{Deserialize, Serialize};
 use sim::geometry::Rng;
 use sim::geometry::{interpolate, rotated_about};
 use sim::math::{Pose, Vector};
 use sim::motion::{Limits, Motion};
-use sim::scene::{PlaceKind, SceneSpec};
 use sim::{MotionFilter, Step};
 
 /// How a demonstration deviates from Λ's motions.

@@ -21,10 +21,10 @@
 
 pub mod error;
 pub mod matching;
-pub mod pose;
+pub mod sample;
 pub mod workload;
 
 pub use error::{DtwError, Sequence};
 pub use matching::{Match, Weights, subsequence_dtw};
-pub use pose::{Pose, Sample, relative_to};
+pub use sample::{Sample, relative_to, transform_sample};
 pub use workload::{PlantedWorkload, planted_workload, synthetic_workload};

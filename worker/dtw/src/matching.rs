@@ -29,8 +29,10 @@
 //! first pass's optimal path keep their values and every other cell can only get dearer, so
 //! the second pass retraces the same path.
 
+use scene::quat_normalize;
+
 use crate::error::{DtwError, Sequence};
-use crate::pose::{Sample, quat_normalize};
+use crate::sample::Sample;
 
 /// Largest magnitude accepted for any sample value (position in metres, quaternion
 /// component, gripper); with [`MAX_WEIGHT`] it keeps every accumulated cost finite.

@@ -4,7 +4,9 @@
 //! Only `+ − × ÷ √`, which IEEE 754 rounds exactly, are used (no `sin` or `exp`, whose last
 //! bit differs between math libraries), so a seed gives the same bits on every platform.
 
-use crate::pose::{Sample, quat_mul, quat_normalize};
+use scene::{quat_mul, quat_normalize};
+
+use crate::sample::Sample;
 
 /// A demonstration and a query that is a time-warped, noisy copy of one of its segments.
 #[derive(Clone, Debug, PartialEq)]

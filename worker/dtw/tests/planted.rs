@@ -4,8 +4,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use dtw::{
-    DtwError, Pose, Sample, Sequence, Weights, planted_workload, relative_to, subsequence_dtw,
+    DtwError, Sample, Sequence, Weights, planted_workload, relative_to, subsequence_dtw,
+    transform_sample,
 };
+use scene::{Pose, quat_from_axis_angle};
 
 const IDENTITY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
 
@@ -65,7 +67,7 @@ fn recovers_planted_segment_in_an_object_frame() {
     let w = planted_workload(4_000, 1_700, 300, 250, 11);
     let world_from_object = Pose {
         translation_m: [0.4, -0.3, 0.8],
-        rotation_xyzw: dtw::pose::quat_from_axis_angle([0.2, 1.0, -0.4], 2.1),
+        rotation_xyzw: quat_from_axis_angle([0.2, 1.0, -0.4], 2.1),
     };
     let demo = relative_to(&world_from_object, &w.demo);
     let query = relative_to(&world_from_object, &w.query);
@@ -80,14 +82,15 @@ fn relative_trajectory_is_invariant_under_a_common_rigid_motion() {
     let w = planted_workload(200, 0, 10, 10, 3);
     let world_from_object = Pose {
         translation_m: [0.1, 0.2, -0.3],
-        rotation_xyzw: dtw::pose::quat_from_axis_angle([1.0, 0.0, 1.0], 0.9),
+        rotation_xyzw: quat_from_axis_angle([1.0, 0.0, 1.0], 0.9),
     };
     let moved_from_world = Pose {
         translation_m: [-2.0, 0.5, 1.5],
-        rotation_xyzw: dtw::pose::quat_from_axis_angle([0.3, -1.0, 0.2], -2.4),
+        rotation_xyzw: quat_from_axis_angle([0.3, -1.0, 0.2], -2.4),
     };
     let before = relative_to(&world_from_object, &w.demo);
-    let moved: Vec<Sample> = w.demo.iter().map(|s| moved_from_world.transform_sample(s)).collect();
+    let moved: Vec<Sample> =
+        w.demo.iter().map(|s| transform_sample(&moved_from_world, s)).collect();
     let after = relative_to(&moved_from_world.compose(&world_from_object), &moved);
     for (a, b) in before.iter().zip(&after) {
         for k in 0..3 {

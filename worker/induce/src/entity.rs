@@ -5,7 +5,8 @@
 use std::collections::BTreeMap;
 
 use demo::Demo;
-use sim::scene::{ObjectKind, PlaceKind, SceneSpec};
+use scene::{ObjectKind, PlaceKind, SceneSpec};
+use sim::geometry::ToPose;
 
 use crate::error::InduceError;
 use crate::geometry::{V3, from_f32, rotate};

@@ -3,7 +3,7 @@
 //! memory atoms and their verdicts; notes.
 
 use demo::Demo;
-use sim::scene::SceneSpec;
+use scene::SceneSpec;
 
 use crate::fact::Fact;
 use crate::goal::Achieved;

@@ -38,7 +38,7 @@ mod types;
 pub mod vocabulary;
 
 use demo::Demo;
-use sim::scene::SceneSpec;
+use scene::SceneSpec;
 
 pub use entity::MAX_OBJECTS;
 pub use error::InduceError;

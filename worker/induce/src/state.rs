@@ -2,8 +2,8 @@
 //! sample, by name.
 
 use demo::Demo;
+use scene::SceneSpec;
 use serde::Serialize;
-use sim::scene::SceneSpec;
 
 use crate::entity::Universe;
 use crate::error::InduceError;

@@ -4,7 +4,7 @@
 
 use demo::Demo;
 use demo::format::{PoseRecord, TrajectoryPoint};
-use sim::scene::SceneSpec;
+use scene::SceneSpec;
 
 use crate::entity::{Door, DoorGeometry, Shape, Universe, handle_position};
 use crate::error::InduceError;

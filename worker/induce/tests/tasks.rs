@@ -53,7 +53,7 @@ fn plan(domain: &str, problem: &str) -> Result<Vec<Step>, String> {
 }
 
 /// Induces, plans and executes; the plan's length, or what went wrong.
-fn run(task: &Task, demo: &Demo, scene: Option<&sim::scene::SceneSpec>) -> Result<usize, String> {
+fn run(task: &Task, demo: &Demo, scene: Option<&scene::SceneSpec>) -> Result<usize, String> {
     let induced = induce::induce(demo, scene).map_err(|e| e.to_string())?;
     demo_plan_is_valid(demo, &induced.domain, &induced.problem)?;
     let steps = plan(&induced.domain, &induced.problem)

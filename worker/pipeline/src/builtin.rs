@@ -44,7 +44,7 @@ impl BuiltinProvider {
     fn demo_states(
         &self,
         demo: &Demo,
-        scene: Option<&sim::scene::SceneSpec>,
+        scene: Option<&scene::SceneSpec>,
     ) -> Result<std::sync::Arc<Vec<induce::State>>, induce::InduceError> {
         let key = trajectory_key(demo);
         if let Ok(c) = self.cache.lock()
@@ -63,7 +63,7 @@ impl BuiltinProvider {
     fn execution_states(
         &self,
         demo: &Demo,
-        scene: &sim::scene::SceneSpec,
+        scene: &scene::SceneSpec,
         run: &sim::Execution,
     ) -> Result<std::sync::Arc<Vec<induce::State>>, induce::InduceError> {
         let key = sim::digest(&run.samples);
@@ -130,7 +130,7 @@ fn geometric(atom: &str) -> Option<(bool, String)> {
 
 /// The execution's trajectory as a demo (same metadata, the execution's steps as the
 /// annotated segments), so that the vocabulary is evaluated the same way on both.
-pub fn execution_as_demo(demo: &Demo, scene: &sim::scene::SceneSpec, run: &sim::Execution) -> Demo {
+pub fn execution_as_demo(demo: &Demo, scene: &scene::SceneSpec, run: &sim::Execution) -> Demo {
     let doors = demo::record::door_names(scene);
     let pose = |p: &[f32; 7]| PoseRecord {
         xyz_m: [p[0], p[1], p[2]].map(f64::from),

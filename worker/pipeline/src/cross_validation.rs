@@ -3,8 +3,8 @@
 //! evaluated on the demo keyframes v_a, v_b and on the execution before and after it.
 
 use demo::{Demo, Segment};
+use scene::SceneSpec;
 use sim::Execution;
-use sim::scene::SceneSpec;
 
 use crate::question::{FrameRef, Question, TaskText};
 use crate::symbolic::Symbolic;

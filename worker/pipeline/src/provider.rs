@@ -80,7 +80,7 @@ pub struct Context<'a> {
     /// The demonstration.
     pub demo: &'a demo::Demo,
     /// The scene, when the demo was recorded in a built-in one.
-    pub scene: Option<&'a sim::scene::SceneSpec>,
+    pub scene: Option<&'a scene::SceneSpec>,
     /// The latest execution, once there is one.
     pub execution: Option<&'a sim::Execution>,
 }

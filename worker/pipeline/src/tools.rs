@@ -6,8 +6,9 @@ use serde_json::{Value, json};
 use vlm::{ToolSet, ToolSpec};
 
 use demo::Demo;
+use scene::{PlaceKind, SceneSpec};
 use sim::Execution;
-use sim::scene::{PlaceKind, SceneSpec};
+use sim::geometry::ToPose;
 
 use crate::question::FrameRef;
 use crate::symbolic::Symbolic;

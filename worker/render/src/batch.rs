@@ -1,13 +1,12 @@
 //! The CPU side of drawing a scene: world-space vertices, indices and uniforms, ready to
 //! upload (no GPU types here, so it is tested without an adapter).
 
-use crate::{
-    error::RenderError,
-    lights::LightFrame,
-    mat4::{Vec3, add, dot, normalize, scale, sub},
-    mesh::Mesh,
-    scene::Scene,
+use scene::{
+    LightFrame, Scene,
+    mat4::{Mat4, Vec3, add, dot, normalize, scale, sub},
 };
+
+use crate::{error::RenderError, mesh::Mesh};
 
 /// The bytes of one vertex: position (3 f32), normal (3 f32), linear RGBA colour (4 f32).
 pub const VERTEX_STRIDE_BYTES: u64 = 40;
@@ -25,7 +24,7 @@ pub struct Batch {
     /// The number of indices (from the start) that belong to opaque primitives.
     pub opaque_index_count: u32,
     /// The column-major world-to-clip matrix.
-    pub clip_from_world: crate::mat4::Mat4,
+    pub clip_from_world: Mat4,
     /// The unit direction toward the key light, in the world.
     pub toward_key_world: Vec3,
     /// The key light's linear RGB.
@@ -175,11 +174,7 @@ fn index_count(indices: &[u32]) -> Result<u32, RenderError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{
-        camera::Camera,
-        pose::Pose,
-        primitive::{Primitive, Shape},
-    };
+    use scene::{Camera, Pose, Primitive, Shape};
 
     fn scene() -> Scene {
         let camera = Camera::look_at([3.0, 0.0, 1.0], [0.0; 3], [0.0, 0.0, 1.0], 0.9, 64, 48);

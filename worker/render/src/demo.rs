@@ -2,12 +2,7 @@
 
 use std::f32::consts::FRAC_PI_2;
 
-use crate::{
-    camera::Camera,
-    pose::Pose,
-    primitive::{Primitive, Shape},
-    scene::Scene,
-};
+use scene::{Camera, Pose, Primitive, Scene, Shape};
 
 /// A grey table with a red cylinder standing on it, a blue sphere and a green capsule
 /// lying down, seen from the front right and above (z up), at the given size.

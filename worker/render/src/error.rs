@@ -48,6 +48,13 @@ pub enum RenderError {
     },
 }
 
+impl From<scene::CameraError> for RenderError {
+    /// A camera that cannot be used makes the scene invalid.
+    fn from(e: scene::CameraError) -> RenderError {
+        RenderError::InvalidScene { reason: e.reason }
+    }
+}
+
 impl RenderError {
     /// An [`RenderError::InvalidScene`] with the given reason.
     pub(crate) fn invalid(reason: impl Into<String>) -> RenderError {

@@ -2,7 +2,7 @@
 
 use std::f32::consts::{PI, TAU};
 
-use crate::{mat4::Vec3, primitive::Shape};
+use scene::{Shape, mat4::Vec3};
 
 /// The number of segments around the axis of round shapes.
 pub const ROUND_SEGMENTS: u32 = 32;
@@ -200,7 +200,7 @@ impl Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mat4::{add, cross, dot, length, scale, sub};
+    use scene::mat4::{add, cross, dot, length, scale, sub};
 
     const S: usize = ROUND_SEGMENTS as usize;
     const B: usize = SPHERE_BANDS as usize;

@@ -4,9 +4,8 @@
 
 use std::path::PathBuf;
 
-use render::{
-    Camera, Image, Pose, Primitive, RenderError, Renderer, Scene, Shape, table_top_scene,
-};
+use render::{Image, RenderError, Renderer, table_top_scene};
+use scene::{Camera, Pose, Primitive, Scene, Shape};
 
 /// The renderer every test uses; no adapter is a failure with instructions, never a skip.
 fn renderer() -> Renderer {

@@ -4,10 +4,10 @@
 //! A fact is written `name arg ...`, e.g. `in_tube dipstick dipstick_tube`.
 
 use rapier3d::math::Vector;
+use scene::{PlaceKind, SceneSpec};
 
 use crate::geometry::vec3;
 use crate::sample::{Sample, from_pose7};
-use crate::scene::{PlaceKind, SceneSpec};
 
 /// Why a fact cannot be evaluated.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -1,13 +1,13 @@
 //! What a camera sees: a recorded state as a renderer scene (fixtures, objects, doors at
 //! their hinge angle, the gripper with its fingers apart as far as it is open, the engine's
-//! oil gauge and oil while it flows). Pure data; the `render` crate draws it.
+//! oil gauge and oil while it flows), as a `scene::Scene`. Pure data; the `render` crate
+//! draws it.
 
 use rapier3d::math::{Pose, Rotation, Vector};
-use render::{Camera, Primitive, Scene, Shape};
+use scene::{Camera, Part, PlaceKind, Primitive, Scene, SceneSpec, Shape};
 
-use crate::geometry::vec3;
+use crate::geometry::{ToPose, vec3};
 use crate::sample::{Sample, from_pose7};
-use crate::scene::{CameraSpec, PartSpec, PlaceKind, SceneSpec, ShapeSpec};
 use crate::world::Flow;
 
 const GRIPPER_RGB: [f32; 3] = [0.22, 0.22, 0.25];
@@ -15,30 +15,17 @@ const FINGER_RGB: [f32; 3] = [0.55, 0.57, 0.60];
 const OIL_RGB: [f32; 3] = [0.85, 0.55, 0.05];
 const GAUGE_RGB: [f32; 3] = [0.93, 0.93, 0.90];
 
-fn to_render(pose: &Pose) -> render::Pose {
+fn to_scene(pose: &Pose) -> scene::Pose {
     let q = pose.rotation;
-    render::Pose { translation_m: pose.translation.to_array(), rotation_xyzw: [q.x, q.y, q.z, q.w] }
+    scene::Pose { translation_m: pose.translation.to_array(), rotation_xyzw: [q.x, q.y, q.z, q.w] }
 }
 
-fn shape(s: &ShapeSpec) -> Shape {
-    match *s {
-        ShapeSpec::Box { half_extents_m } => Shape::Box { half_extents_m },
-        ShapeSpec::Cylinder { radius_m, half_height_m } => {
-            Shape::Cylinder { radius_m, half_height_m }
-        }
-        ShapeSpec::Sphere { radius_m } => Shape::Sphere { radius_m },
-        ShapeSpec::Capsule { radius_m, half_height_m } => {
-            Shape::Capsule { radius_m, half_height_m }
-        }
-    }
-}
-
-fn push_parts(out: &mut Vec<Primitive>, body: &Pose, parts: &[PartSpec], label: &str) {
+fn push_parts(out: &mut Vec<Primitive>, body: &Pose, parts: &[Part], label: &str) {
     for part in parts {
         let world_from_shape = *body * part.pose.to_pose();
         out.push(Primitive {
-            shape: shape(&part.shape),
-            world_from_shape: to_render(&world_from_shape),
+            shape: part.shape,
+            world_from_shape: to_scene(&world_from_shape),
             color_rgba: part.color,
             label: Some(label.to_string()),
         });
@@ -46,22 +33,11 @@ fn push_parts(out: &mut Vec<Primitive>, body: &Pose, parts: &[PartSpec], label: 
 }
 
 fn solid(shape: Shape, pose: Pose, rgb: [f32; 3], label: &str) -> Primitive {
-    Primitive::new(shape, to_render(&pose), rgb).with_label(label)
+    Primitive::new(shape, to_scene(&pose), rgb).with_label(label)
 }
 
-/// The renderer's camera for a scene's camera spec (z up).
-pub fn camera(spec: &CameraSpec) -> Camera {
-    Camera::look_at(
-        spec.eye_m,
-        spec.target_m,
-        [0.0, 0.0, 1.0],
-        spec.fov_y_rad,
-        spec.width_px,
-        spec.height_px,
-    )
-}
-
-/// The scene in state `sample`, seen from `camera`.
+/// The scene in state `sample`, seen from `camera` (for the scene file's own camera,
+/// `scene.camera.to_camera()`).
 pub fn frame(scene: &SceneSpec, sample: &Sample, camera: Camera) -> Scene {
     let mut objects = Vec::new();
     for f in &scene.fixtures {

@@ -1,29 +1,17 @@
-//! Poses as the scene files write them, and the rigid-motion helpers the simulator uses.
+//! Scene-file poses as physics poses, and the rigid-motion helpers the simulator uses.
 //! Math goes through glam (scalar, libm-backed for determinism across targets).
 
 use rapier3d::math::{Pose, Rotation, Vector};
-use serde::{Deserialize, Serialize};
+use scene::{Part, PoseSpec, Shape};
 
-use crate::scene::{PartSpec, ShapeSpec};
-
-/// A pose in a scene file: a position, and either roll-pitch-yaw (radians, applied as
-/// R = Rz(yaw) · Ry(pitch) · Rx(roll)) or a unit quaternion `x y z w`. No rotation means
-/// the identity.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct PoseSpec {
-    /// Position, metres.
-    pub xyz_m: [f32; 3],
-    /// Roll, pitch, yaw in radians.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rpy_rad: Option<[f32; 3]>,
-    /// A unit quaternion `x y z w` (instead of `rpy_rad`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rotation_xyzw: Option<[f32; 4]>,
+/// A scene file's pose as the simulator's rigid motion.
+pub trait ToPose {
+    /// The rigid motion this spec describes.
+    fn to_pose(&self) -> Pose;
 }
 
-impl PoseSpec {
-    /// The rigid motion this spec describes.
-    pub fn to_pose(&self) -> Pose {
+impl ToPose for PoseSpec {
+    fn to_pose(&self) -> Pose {
         let rotation = match (self.rotation_xyzw, self.rpy_rad) {
             (Some([x, y, z, w]), _) => Rotation::from_xyzw(x, y, z, w).normalize(),
             (None, Some([r, p, y])) => from_rpy(r, p, y),
@@ -31,15 +19,15 @@ impl PoseSpec {
         };
         Pose::from_parts(vec3(self.xyz_m), rotation)
     }
+}
 
-    /// A spec for `pose` (as a quaternion).
-    pub fn from_pose(pose: &Pose) -> PoseSpec {
-        let q = pose.rotation;
-        PoseSpec {
-            xyz_m: pose.translation.to_array(),
-            rpy_rad: None,
-            rotation_xyzw: Some([q.x, q.y, q.z, q.w]),
-        }
+/// A scene-file spec for `pose` (as a quaternion).
+pub fn spec_of(pose: &Pose) -> PoseSpec {
+    let q = pose.rotation;
+    PoseSpec {
+        xyz_m: pose.translation.to_array(),
+        rpy_rad: None,
+        rotation_xyzw: Some([q.x, q.y, q.z, q.w]),
     }
 }
 
@@ -84,19 +72,19 @@ pub fn interpolate(a: &Pose, b: &Pose, t: f32) -> Pose {
 
 /// The half extents along the world axes of `shape` turned by `rotation` (its axis-aligned
 /// bounding box about its centre).
-pub fn rotated_half_extents(shape: &ShapeSpec, rotation: Rotation) -> Vector {
+pub fn rotated_half_extents(shape: &Shape, rotation: Rotation) -> Vector {
     let cols = [rotation * Vector::X, rotation * Vector::Y, rotation * Vector::Z];
     match *shape {
-        ShapeSpec::Box { half_extents_m: h } => {
+        Shape::Box { half_extents_m: h } => {
             cols[0].abs() * h[0] + cols[1].abs() * h[1] + cols[2].abs() * h[2]
         }
-        ShapeSpec::Sphere { radius_m } => Vector::splat(radius_m),
-        ShapeSpec::Cylinder { radius_m, half_height_m } => {
+        Shape::Sphere { radius_m } => Vector::splat(radius_m),
+        Shape::Cylinder { radius_m, half_height_m } => {
             let a = cols[2];
             let side = |c: f32| radius_m * libm::sqrtf((1.0 - c * c).max(0.0));
             a.abs() * half_height_m + Vector::new(side(a.x), side(a.y), side(a.z))
         }
-        ShapeSpec::Capsule { radius_m, half_height_m } => {
+        Shape::Capsule { radius_m, half_height_m } => {
             cols[2].abs() * half_height_m + Vector::splat(radius_m)
         }
     }
@@ -104,7 +92,7 @@ pub fn rotated_half_extents(shape: &ShapeSpec, rotation: Rotation) -> Vector {
 
 /// The bounding box (min, max corners, relative to the body's origin) of `parts` when the
 /// body is turned by `rotation`.
-pub fn parts_bounds(parts: &[PartSpec], rotation: Rotation) -> (Vector, Vector) {
+pub fn parts_bounds(parts: &[Part], rotation: Rotation) -> (Vector, Vector) {
     let mut lo = Vector::splat(f32::INFINITY);
     let mut hi = Vector::splat(f32::NEG_INFINITY);
     for part in parts {
@@ -162,6 +150,10 @@ mod tests {
         assert!((z - Vector::new(0.0, 0.0, -1.0)).length() < 1e-5);
         let yaw = from_rpy(0.0, 0.0, std::f32::consts::FRAC_PI_2) * Vector::X;
         assert!((yaw - Vector::Y).length() < 1e-5);
+        let pose = Pose::from_parts(Vector::new(0.1, 0.2, 0.3), from_rpy(0.3, -0.2, 1.1));
+        let back = spec_of(&pose).to_pose();
+        assert_eq!(back.translation, pose.translation);
+        assert!(angle_between(back.rotation, pose.rotation) < 1e-5);
     }
 
     #[test]

@@ -1,5 +1,5 @@
-//! The six manipulation tasks of PDDL-ART in a rapier3d simulation: scenes as data, a
-//! floating parallel-jaw gripper that holds what it closes on through a joint, mechanisms
+//! The six manipulation tasks of PDDL-ART in a rapier3d simulation: the scene files (the
+//! `scene` crate's data) as bodies, a floating parallel-jaw gripper that holds what it closes on through a joint, mechanisms
 //! (dipstick tube, threaded cap and filter mounts, hinged doors, oil), the refinement
 //! function Λ from grounded actions to motions, plan execution with physical failures,
 //! facts and success criteria over state histories.
@@ -15,7 +15,6 @@ pub mod geometry;
 pub mod motion;
 pub mod refine;
 pub mod sample;
-pub mod scene;
 pub mod success;
 pub mod task;
 pub mod world;

@@ -3,10 +3,10 @@
 //! words a language model can act on, what makes the action impossible.
 
 use rapier3d::math::{Pose, Rotation, Vector};
+use scene::{ObjectKind, PlaceKind};
 
-use crate::geometry::{angle_between, backed_off, parts_bounds, vec3};
+use crate::geometry::{ToPose, angle_between, backed_off, parts_bounds, vec3};
 use crate::motion::Motion;
-use crate::scene::{ObjectKind, PlaceKind};
 use crate::world::{Grip, World};
 
 /// The default distance the gripper keeps before approaching or after leaving, metres.

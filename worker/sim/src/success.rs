@@ -1,11 +1,11 @@
 //! Success criteria: facts that must hold in order at some times, and at the end. The
 //! ground truth for whether a plan did the demonstrated task (the paper's metric C).
 
+use scene::SceneSpec;
 use serde::{Deserialize, Serialize};
 
 use crate::facts::{FactError, holds};
 use crate::sample::Sample;
-use crate::scene::SceneSpec;
 
 /// A task's success criteria.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

@@ -2,11 +2,11 @@
 //! action library (names only), the expert plan, the reference PDDL and the success
 //! criteria. The six built-in tasks are data files under `assets/`, compiled in.
 
+use scene::{SceneError, SceneSpec};
 use serde::{Deserialize, Serialize};
 
 use crate::execute::{Execution, execute};
 use crate::refine::Step;
-use crate::scene::{SceneError, SceneSpec};
 use crate::success::Criteria;
 use crate::world::{World, WorldError};
 

@@ -4,10 +4,10 @@
 //! engine. Deterministic: the same inputs give bit-identical states on every target.
 
 use rapier3d::prelude::*;
+use scene::{ObjectKind, Part, PlaceKind, SceneSpec, Shape};
 
-use crate::geometry::{angle_between, vec3};
+use crate::geometry::{ToPose, angle_between, vec3};
 use crate::sample::{Sample, pose7};
-use crate::scene::{ObjectKind, PartSpec, PlaceKind, SceneSpec, ShapeSpec};
 
 /// Physics steps per second.
 pub const STEPS_PER_SEC: u32 = 120;
@@ -84,11 +84,11 @@ pub struct World {
 }
 
 /// Builds a collider for one part.
-fn collider(part: &PartSpec) -> ColliderBuilder {
+fn collider(part: &Part) -> ColliderBuilder {
     let local = part.pose.to_pose();
     let builder = match part.shape {
-        ShapeSpec::Box { half_extents_m: [x, y, z] } => ColliderBuilder::cuboid(x, y, z),
-        ShapeSpec::Cylinder { radius_m, half_height_m } => {
+        Shape::Box { half_extents_m: [x, y, z] } => ColliderBuilder::cuboid(x, y, z),
+        Shape::Cylinder { radius_m, half_height_m } => {
             // Parry's cylinders stand on y; ours on z.
             let to_z = Pose::from_rotation(Rotation::from_axis_angle(
                 Vector::X,
@@ -96,8 +96,8 @@ fn collider(part: &PartSpec) -> ColliderBuilder {
             ));
             return ColliderBuilder::cylinder(half_height_m, radius_m).position(local * to_z);
         }
-        ShapeSpec::Sphere { radius_m } => ColliderBuilder::ball(radius_m),
-        ShapeSpec::Capsule { radius_m, half_height_m } => {
+        Shape::Sphere { radius_m } => ColliderBuilder::ball(radius_m),
+        Shape::Capsule { radius_m, half_height_m } => {
             ColliderBuilder::capsule_z(half_height_m, radius_m)
         }
     };
@@ -500,15 +500,15 @@ impl World {
     }
 }
 
-fn shape_volume(shape: &ShapeSpec) -> f32 {
+fn shape_volume(shape: &Shape) -> f32 {
     use std::f32::consts::PI;
     match *shape {
-        ShapeSpec::Box { half_extents_m: [x, y, z] } => 8.0 * x * y * z,
-        ShapeSpec::Cylinder { radius_m, half_height_m } => {
+        Shape::Box { half_extents_m: [x, y, z] } => 8.0 * x * y * z,
+        Shape::Cylinder { radius_m, half_height_m } => {
             PI * radius_m * radius_m * 2.0 * half_height_m
         }
-        ShapeSpec::Sphere { radius_m } => 4.0 / 3.0 * PI * radius_m.powi(3),
-        ShapeSpec::Capsule { radius_m, half_height_m } => {
+        Shape::Sphere { radius_m } => 4.0 / 3.0 * PI * radius_m.powi(3),
+        Shape::Capsule { radius_m, half_height_m } => {
             PI * radius_m * radius_m * 2.0 * half_height_m + 4.0 / 3.0 * PI * radius_m.powi(3)
         }
     }

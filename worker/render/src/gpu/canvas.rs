@@ -1,5 +1,6 @@
 //! Browser-only drawing: a WebGL2 renderer on an HTML canvas, and asynchronous readback.
 
+use scene::Scene;
 use wasm_bindgen::{JsCast, JsValue};
 
 use super::{
@@ -7,7 +8,7 @@ use super::{
     renderer::{ErrorScopes, FrameTarget, Renderer, supported_sample_count},
     targets,
 };
-use crate::{batch::Batch, error::RenderError, image::Image, scene::Scene};
+use crate::{batch::Batch, error::RenderError, image::Image};
 
 /// The surface of a canvas the renderer draws into, with its pipelines and the depth and
 /// multisampled textures of its current size.

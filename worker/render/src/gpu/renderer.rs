@@ -10,11 +10,12 @@ use super::{
     pipeline::{DEPTH_FORMAT, Pipeline},
     targets::Targets,
 };
+use scene::Scene;
+
 use crate::{
     batch::{Batch, UNIFORM_BYTES},
     error::RenderError,
     image::Image,
-    scene::Scene,
 };
 
 /// The colour format of offscreen images: 8-bit sRGB, so blending and the clear colour

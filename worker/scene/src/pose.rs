@@ -1,37 +1,86 @@
-//! End-effector samples, rigid poses and the small quaternion math they need.
+//! A rigid transform (a translation in metres and a unit quaternion) and the small quaternion
+//! math it needs.
 //!
 //! Quaternions are `[x, y, z, w]` arrays with `w` the scalar part, Hamilton convention, and
 //! rotate vectors actively: `quat_rotate(q, v)` is `q v q*`. A [`Pose`] named `a_from_b` maps
 //! coordinates in frame `b` to coordinates in frame `a`.
 
-/// One end-effector state expressed in some frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample {
-    /// Position of the end effector in metres.
-    pub position_m: [f32; 3],
-    /// Orientation as a unit quaternion `[x, y, z, w]`.
-    pub rotation_xyzw: [f32; 4],
-    /// Gripper opening: 0 is closed, 1 is fully open.
-    pub gripper: f32,
-}
+use serde::{Deserialize, Serialize};
 
-/// A rigid transform `a_from_b`: rotate by `rotation_xyzw`, then translate by `translation_m`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Pose {
-    /// Origin of frame `b` expressed in frame `a`, in metres.
-    pub translation_m: [f32; 3],
-    /// Orientation of frame `b` in frame `a`, a unit quaternion `[x, y, z, w]`.
-    pub rotation_xyzw: [f32; 4],
-}
+use crate::mat4::{Vec3, cross};
 
 /// The identity rotation.
 pub const QUAT_IDENTITY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
+
+/// A rigid transform `parent_from_child` (`a_from_b`): a point `p` in the child frame is at
+/// `rotation * p + translation` in the parent frame.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    /// The child frame's origin in the parent frame, in metres.
+    pub translation_m: Vec3,
+    /// The child frame's orientation in the parent frame, a quaternion `[x, y, z, w]`. The
+    /// renderer normalises it before use ([`Pose::normalized`]); the other methods assume a
+    /// unit quaternion.
+    pub rotation_xyzw: [f32; 4],
+}
+
+impl Default for Pose {
+    fn default() -> Self {
+        Pose::IDENTITY
+    }
+}
 
 impl Pose {
     /// The transform that changes nothing.
     pub const IDENTITY: Pose = Pose { translation_m: [0.0; 3], rotation_xyzw: QUAT_IDENTITY };
 
+    /// A pure translation.
+    #[must_use]
+    pub fn from_translation(translation_m: Vec3) -> Pose {
+        Pose { translation_m, ..Pose::IDENTITY }
+    }
+
+    /// A rotation of `angle_rad` about `axis` (any length but zero) followed by a translation.
+    /// A zero axis gives no rotation (see [`quat_from_axis_angle`]).
+    #[must_use]
+    pub fn from_axis_angle(translation_m: Vec3, axis: Vec3, angle_rad: f32) -> Pose {
+        Pose { translation_m, rotation_xyzw: quat_from_axis_angle(axis, angle_rad) }
+    }
+
+    /// The normalised quaternion, or `None` when it is zero or not finite (or the
+    /// translation is not finite).
+    #[must_use]
+    pub fn unit_rotation(&self) -> Option<[f32; 4]> {
+        let q = self.rotation_xyzw;
+        let norm = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+        (norm.is_finite() && norm > 1e-12 && self.translation_m.iter().all(|t| t.is_finite()))
+            .then(|| q.map(|c| c / norm))
+    }
+
+    /// The pose with its quaternion normalised, or `None` when the pose is degenerate
+    /// (zero or non-finite quaternion, non-finite translation).
+    #[must_use]
+    pub fn normalized(&self) -> Option<Pose> {
+        self.unit_rotation().map(|rotation_xyzw| Pose { rotation_xyzw, ..*self })
+    }
+
+    /// Rotates a vector (no translation). Assumes a unit quaternion (see [`Pose::normalized`]).
+    #[must_use]
+    pub fn rotate(&self, v: Vec3) -> Vec3 {
+        quat_rotate(self.rotation_xyzw, v)
+    }
+
+    /// Maps a point given in frame `b` to frame `a` (child to parent). Assumes a unit
+    /// quaternion.
+    #[must_use]
+    pub fn transform_point(&self, point_m: Vec3) -> Vec3 {
+        let [x, y, z] = self.rotate(point_m);
+        let [tx, ty, tz] = self.translation_m;
+        [x + tx, y + ty, z + tz]
+    }
+
     /// The inverse transform: for `a_from_b` this is `b_from_a`.
+    #[must_use]
     pub fn inverse(&self) -> Pose {
         let rotation_xyzw = quat_conjugate(self.rotation_xyzw);
         let [x, y, z] = quat_rotate(rotation_xyzw, self.translation_m);
@@ -39,39 +88,17 @@ impl Pose {
     }
 
     /// Composition: `a_from_b.compose(&b_from_c)` is `a_from_c` (apply `other` first).
+    #[must_use]
     pub fn compose(&self, other: &Pose) -> Pose {
         Pose {
             translation_m: self.transform_point(other.translation_m),
             rotation_xyzw: quat_mul(self.rotation_xyzw, other.rotation_xyzw),
         }
     }
-
-    /// Maps a point given in frame `b` to frame `a`.
-    pub fn transform_point(&self, point_m: [f32; 3]) -> [f32; 3] {
-        let [x, y, z] = quat_rotate(self.rotation_xyzw, point_m);
-        let [tx, ty, tz] = self.translation_m;
-        [x + tx, y + ty, z + tz]
-    }
-
-    /// Maps an end-effector sample given in frame `b` to frame `a`; the gripper is unchanged.
-    pub fn transform_sample(&self, sample: &Sample) -> Sample {
-        Sample {
-            position_m: self.transform_point(sample.position_m),
-            rotation_xyzw: quat_mul(self.rotation_xyzw, sample.rotation_xyzw),
-            gripper: sample.gripper,
-        }
-    }
-}
-
-/// Expresses a world-frame trajectory in the frame of an object at `frame_in_world`
-/// (that is, `world_from_object` at the object's initial pose): every sample is mapped by
-/// `object_from_world`. This is the relative trajectory PDDL-ART matches per action.
-pub fn relative_to(frame_in_world: &Pose, trajectory_in_world: &[Sample]) -> Vec<Sample> {
-    let object_from_world = frame_in_world.inverse();
-    trajectory_in_world.iter().map(|s| object_from_world.transform_sample(s)).collect()
 }
 
 /// Hamilton product `a b` (rotate by `b`, then by `a`).
+#[must_use]
 pub fn quat_mul(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
     let [ax, ay, az, aw] = a;
     let [bx, by, bz, bw] = b;
@@ -84,13 +111,16 @@ pub fn quat_mul(a: [f32; 4], b: [f32; 4]) -> [f32; 4] {
 }
 
 /// The conjugate, which is the inverse of a unit quaternion.
+#[must_use]
 pub fn quat_conjugate(q: [f32; 4]) -> [f32; 4] {
     [-q[0], -q[1], -q[2], q[3]]
 }
 
 /// Rotates `v` by the unit quaternion `q` (`q v q*`, without building the matrix).
-pub fn quat_rotate(q: [f32; 4], v: [f32; 3]) -> [f32; 3] {
+#[must_use]
+pub fn quat_rotate(q: [f32; 4], v: Vec3) -> Vec3 {
     let u = [q[0], q[1], q[2]];
+    // v' = v + 2w (u x v) + 2 u x (u x v), the usual expansion of q v q*.
     let t = cross(u, v).map(|c| 2.0 * c);
     let ut = cross(u, t);
     [v[0] + q[3] * t[0] + ut[0], v[1] + q[3] * t[1] + ut[1], v[2] + q[3] * t[2] + ut[2]]
@@ -98,6 +128,7 @@ pub fn quat_rotate(q: [f32; 4], v: [f32; 3]) -> [f32; 3] {
 
 /// `q` scaled to unit length; a quaternion too short (or too long) to normalise reliably
 /// becomes the identity, so the result is always a unit quaternion.
+#[must_use]
 pub fn quat_normalize(q: [f32; 4]) -> [f32; 4] {
     let norm_sq = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
     if norm_sq > 1e-12 && norm_sq.is_finite() {
@@ -108,8 +139,10 @@ pub fn quat_normalize(q: [f32; 4]) -> [f32; 4] {
     }
 }
 
-/// The rotation by `angle_rad` about `axis` (normalised here; a zero axis gives the identity).
-pub fn quat_from_axis_angle(axis: [f32; 3], angle_rad: f32) -> [f32; 4] {
+/// The rotation by `angle_rad` about `axis` (normalised here; a zero or non-finite axis
+/// gives the identity).
+#[must_use]
+pub fn quat_from_axis_angle(axis: Vec3, angle_rad: f32) -> [f32; 4] {
     let len = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
     if len <= 1e-12 || !len.is_finite() {
         return QUAT_IDENTITY;
@@ -119,15 +152,11 @@ pub fn quat_from_axis_angle(axis: [f32; 3], angle_rad: f32) -> [f32; 4] {
     [axis[0] * k, axis[1] * k, axis[2] * k, cos]
 }
 
-fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn close3(a: [f32; 3], b: [f32; 3]) -> bool {
+    fn close3(a: Vec3, b: Vec3) -> bool {
         a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5)
     }
 
@@ -156,6 +185,14 @@ mod tests {
         let q = quat_from_axis_angle([0.0, 0.0, 1.0], std::f32::consts::FRAC_PI_2);
         assert!(close3(quat_rotate(q, [1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
         assert!(close3(quat_rotate(q, [0.0, 0.0, 2.0]), [0.0, 0.0, 2.0]));
+        let pose =
+            Pose::from_axis_angle([1.0, 2.0, 3.0], [0.0, 0.0, 2.0], std::f32::consts::FRAC_PI_2);
+        assert!(close3(pose.rotate([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
+        assert!(close3(pose.transform_point([1.0, 0.0, 0.0]), [1.0, 3.0, 3.0]));
+        assert_eq!(
+            Pose::from_axis_angle([1.0; 3], [0.0; 3], 1.0),
+            Pose::from_translation([1.0; 3])
+        );
     }
 
     #[test]
@@ -193,12 +230,19 @@ mod tests {
     }
 
     #[test]
-    fn sample_keeps_gripper_and_rotates_orientation() {
-        let a = sample_poses()[1];
-        let s = Sample { position_m: [0.1, 0.0, 0.0], rotation_xyzw: QUAT_IDENTITY, gripper: 0.6 };
-        let t = a.transform_sample(&s);
-        assert_eq!(t.gripper, 0.6);
-        assert!(same_rotation(t.rotation_xyzw, a.rotation_xyzw));
-        assert!(close3(t.position_m, a.transform_point(s.position_m)));
+    fn degenerate_quaternions_are_rejected() {
+        let pose = Pose { translation_m: [0.0; 3], rotation_xyzw: [0.0; 4] };
+        assert_eq!(pose.normalized(), None);
+        let pose =
+            Pose { translation_m: [f32::NAN, 0.0, 0.0], rotation_xyzw: [0.0, 0.0, 0.0, 1.0] };
+        assert_eq!(pose.normalized(), None);
+        let pose = Pose { translation_m: [0.0; 3], rotation_xyzw: [0.0, 0.0, 0.0, 2.0] };
+        assert_eq!(pose.normalized(), Some(Pose::IDENTITY));
+    }
+
+    #[test]
+    fn poses_serialise_as_translation_and_quaternion() {
+        let json = serde_json::to_string(&Pose::from_translation([1.0, 0.0, 0.5])).unwrap();
+        assert_eq!(json, r#"{"translation_m":[1.0,0.0,0.5],"rotation_xyzw":[0.0,0.0,0.0,1.0]}"#);
     }
 }

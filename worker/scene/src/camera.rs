@@ -1,9 +1,10 @@
-//! The camera: a look-at viewpoint with a pinhole projection, and its matrices.
+//! The camera: a look-at viewpoint with a pinhole projection and its matrices, and the
+//! camera of a scene file.
 
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    error::RenderError,
+    error::CameraError,
     mat4::{Mat4, Vec3, add, cross, dot, is_finite, normalize, sub},
     pose::Pose,
 };
@@ -51,7 +52,7 @@ pub struct Camera {
 
 /// The camera's orthonormal axes in the world.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct CameraAxes {
+pub struct CameraAxes {
     /// Toward the right of the image.
     pub right: Vec3,
     /// Toward the top of the image.
@@ -94,17 +95,17 @@ impl Camera {
     /// optical axis), as demonstration files carry them.
     ///
     /// # Errors
-    /// [`RenderError::InvalidScene`] when the pose is degenerate or the intrinsics are not
+    /// [`CameraError`] when the pose is degenerate or the intrinsics are not
     /// positive and finite.
     pub fn from_intrinsics(
         intrinsics: Intrinsics,
         world_from_camera: Pose,
         width_px: u32,
         height_px: u32,
-    ) -> Result<Camera, RenderError> {
+    ) -> Result<Camera, CameraError> {
         let pose = world_from_camera
             .normalized()
-            .ok_or_else(|| RenderError::invalid("world_from_camera is degenerate"))?;
+            .ok_or_else(|| CameraError::new("world_from_camera is degenerate"))?;
         let forward = pose.rotate([0.0, 0.0, 1.0]);
         let up = pose.rotate([0.0, -1.0, 0.0]);
         let camera = Camera {
@@ -125,21 +126,21 @@ impl Camera {
     /// Checks that the camera can be used.
     ///
     /// # Errors
-    /// [`RenderError::InvalidScene`] naming the first problem found.
-    pub fn validate(&self) -> Result<(), RenderError> {
+    /// [`CameraError`] naming the first problem found.
+    pub fn validate(&self) -> Result<(), CameraError> {
         if self.width_px == 0 || self.height_px == 0 {
-            return Err(RenderError::invalid(format!(
+            return Err(CameraError::new(format!(
                 "the image is {}x{} pixels; both sizes must be at least 1",
                 self.width_px, self.height_px
             )));
         }
         if !(is_finite(self.eye_m) && is_finite(self.target_m) && is_finite(self.up)) {
-            return Err(RenderError::invalid("the camera's eye, target or up is not finite"));
+            return Err(CameraError::new("the camera's eye, target or up is not finite"));
         }
         if !(self.near_m.is_finite() && self.far_m.is_finite() && self.near_m > 0.0)
             || self.far_m <= self.near_m
         {
-            return Err(RenderError::invalid(format!(
+            return Err(CameraError::new(format!(
                 "clipping distances near {} m and far {} m must satisfy 0 < near < far",
                 self.near_m, self.far_m
             )));
@@ -148,14 +149,14 @@ impl Camera {
             Some(k) => {
                 let finite = [k.fx, k.fy, k.cx, k.cy].iter().all(|v| v.is_finite());
                 if !finite || k.fx <= 0.0 || k.fy <= 0.0 {
-                    return Err(RenderError::invalid(
+                    return Err(CameraError::new(
                         "intrinsics must be finite with positive focal lengths",
                     ));
                 }
             }
             None => {
                 if !(self.fov_y_rad > 0.0 && self.fov_y_rad < std::f32::consts::PI) {
-                    return Err(RenderError::invalid(format!(
+                    return Err(CameraError::new(format!(
                         "fov_y_rad is {}; it must lie strictly between 0 and pi",
                         self.fov_y_rad
                     )));
@@ -166,16 +167,18 @@ impl Camera {
     }
 
     /// The camera's axes in the world.
-    pub(crate) fn axes(&self) -> Result<CameraAxes, RenderError> {
+    ///
+    /// # Errors
+    /// [`CameraError`] for a degenerate eye, target or up.
+    pub fn axes(&self) -> Result<CameraAxes, CameraError> {
         let back = normalize(sub(self.eye_m, self.target_m))
-            .ok_or_else(|| RenderError::invalid("the camera's eye and target coincide"))?;
-        let up =
-            normalize(self.up).ok_or_else(|| RenderError::invalid("the camera's up is zero"))?;
+            .ok_or_else(|| CameraError::new("the camera's eye and target coincide"))?;
+        let up = normalize(self.up).ok_or_else(|| CameraError::new("the camera's up is zero"))?;
         let side = cross(up, back);
         // The sine of the angle between up and the view must not be (nearly) zero.
         let right = normalize(side)
             .filter(|_| crate::mat4::length(side) > 1e-4)
-            .ok_or_else(|| RenderError::invalid("the camera's up is parallel to its view"))?;
+            .ok_or_else(|| CameraError::new("the camera's up is parallel to its view"))?;
         Ok(CameraAxes { right, up: cross(back, right), back })
     }
 
@@ -197,8 +200,8 @@ impl Camera {
     /// The rigid transform from world to view coordinates (x right, y up, looking along -z).
     ///
     /// # Errors
-    /// [`RenderError::InvalidScene`] for a degenerate eye, target or up.
-    pub fn view_from_world(&self) -> Result<Mat4, RenderError> {
+    /// [`CameraError`] for a degenerate eye, target or up.
+    pub fn view_from_world(&self) -> Result<Mat4, CameraError> {
         let a = self.axes()?;
         let e = self.eye_m;
         Ok(Mat4::from_rows([
@@ -229,8 +232,8 @@ impl Camera {
     /// The full transform from world to clip coordinates.
     ///
     /// # Errors
-    /// [`RenderError::InvalidScene`] for a degenerate eye, target or up.
-    pub fn clip_from_world(&self) -> Result<Mat4, RenderError> {
+    /// [`CameraError`] for a degenerate eye, target or up.
+    pub fn clip_from_world(&self) -> Result<Mat4, CameraError> {
         Ok(self.clip_from_view().mul(&self.view_from_world()?))
     }
 
@@ -248,6 +251,37 @@ impl Camera {
         let u = (x_ndc + 1.0) * 0.5 * self.width_px as f32 - 0.5;
         let v = (1.0 - y_ndc) * 0.5 * self.height_px as f32 - 0.5;
         Some([u, v])
+    }
+}
+
+/// A scene file's camera: where demonstrations are recorded from (z up).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CameraSpec {
+    /// Eye position, metres.
+    pub eye_m: [f32; 3],
+    /// Point looked at, metres.
+    pub target_m: [f32; 3],
+    /// Vertical field of view, radians.
+    pub fov_y_rad: f32,
+    /// Image width, pixels.
+    pub width_px: u32,
+    /// Image height, pixels.
+    pub height_px: u32,
+}
+
+impl CameraSpec {
+    /// The drawing camera: a look-at camera with the world's z up and default clipping
+    /// distances.
+    #[must_use]
+    pub fn to_camera(&self) -> Camera {
+        Camera::look_at(
+            self.eye_m,
+            self.target_m,
+            [0.0, 0.0, 1.0],
+            self.fov_y_rad,
+            self.width_px,
+            self.height_px,
+        )
     }
 }
 
@@ -331,5 +365,17 @@ mod tests {
         c.far_m = c.near_m;
         assert!(c.validate().is_err());
         assert!(camera().validate().is_ok());
+    }
+
+    #[test]
+    fn a_scene_files_camera_looks_at_its_target_with_z_up() {
+        let spec = CameraSpec {
+            eye_m: [2.0, -1.5, 1.2],
+            target_m: [0.1, 0.2, 0.4],
+            fov_y_rad: 0.8,
+            width_px: 512,
+            height_px: 384,
+        };
+        assert_eq!(spec.to_camera(), camera());
     }
 }

@@ -1,11 +1,12 @@
-//! The renderer's input: primitives, a camera, lights and a background colour.
+//! A drawable scene, what one image is drawn from: primitives, a camera, lights and a
+//! background colour.
 
 use serde::{Deserialize, Serialize};
 
 use crate::{camera::Camera, lights::Lights, primitive::Primitive};
 
 /// Everything one image is drawn from. It is plain data (serde-serialisable) so that a
-/// simulator can produce it without depending on the GPU code.
+/// simulator or a page can produce it without depending on the GPU code.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Scene {
     /// The objects to draw.
