@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use demo::{Demo, Style};
+use demo::Demo;
+use record::Style;
 
 use crate::check::plural;
 use crate::exit;
@@ -82,14 +83,19 @@ fn record(task_id: &str, seed: u64, out: &Path, fps: f64, style_name: &str) -> u
         errln!("error: {e}");
         return exit::INPUT_IO;
     }
-    outln!("recorded `{}` (seed {seed}, style {style_name}) to {}", task.spec.id, out.display());
+    outln!("recorded `{}` (seed {seed}, style {style_name}) to {}", task.id(), out.display());
     summary(&demo);
     exit::OK
 }
 
 /// Records `task`'s expert in style `style_name` and renders its frames at `fps`, or
 /// returns the exit code after saying what went wrong.
-pub fn record_demo(task: &sim::Task, seed: u64, style_name: &str, fps: f64) -> Result<Demo, u8> {
+pub fn record_demo(
+    task: &grading::Task,
+    seed: u64,
+    style_name: &str,
+    fps: f64,
+) -> Result<Demo, u8> {
     let Some(style) = Style::named(style_name) else {
         errln!("error: no style `{style_name}` (styles: human, exact)");
         return Err(exit::USAGE);
@@ -98,12 +104,12 @@ pub fn record_demo(task: &sim::Task, seed: u64, style_name: &str, fps: f64) -> R
         errln!("error: --fps must be in (0, 30] (the trajectory is sampled at 30 Hz), not {fps}");
         return Err(exit::USAGE);
     }
-    let rec = demo::record(task, seed, &style).map_err(|e| {
+    let rec = record::record(task, seed, &style).map_err(|e| {
         errln!("error: {e}");
         exit::INTERNAL
     })?;
-    let draft = demo::record::draft(task, &rec, fps);
-    let mut frames = Frames::new(&task.scene)?;
+    let draft = record::draft(task, &rec, fps);
+    let mut frames = Frames::new(&task.scenario.scene)?;
     let mut pngs = Vec::with_capacity(draft.frame_samples.len());
     for &k in &draft.frame_samples {
         let Some(sample) = rec.samples.get(k) else { return Err(exit::INTERNAL) };

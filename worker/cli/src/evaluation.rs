@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use pipeline::evaluate::{EvalMethod, Score, trial};
+use evaluate::{EvalMethod, Score, trial};
 use pipeline::{FrameRef, FrameSource, Input};
 
 use crate::exit;
@@ -65,33 +65,33 @@ struct TrialRow {
 
 /// A demo of `task` with seed `seed`: frames rendered for model providers, a 1x1
 /// placeholder per frame for the built-in one (it reads data, not images).
-fn demo_for(task: &sim::Task, seed: u64, render: bool) -> Result<demo::Demo, String> {
+fn demo_for(task: &grading::Task, seed: u64, render: bool) -> Result<demo::Demo, String> {
     if render {
         return crate::demos::record_demo(task, seed, "human", 5.0)
             .map_err(|code| format!("recording failed (exit {code})"));
     }
-    demo::record::record_without_images(task, seed, &demo::Style::human(), 5.0)
+    record::record_without_images(task, seed, &record::Style::human(), 5.0)
         .map_err(|e| e.to_string())
 }
 
 /// Runs the evaluation.
 pub fn run(args: &EvalArgs) -> u8 {
-    let all_tasks = match sim::builtin_tasks() {
+    let all_tasks = match grading::builtin_tasks() {
         Ok(t) => t,
         Err(e) => {
             errln!("error: {e}");
             return exit::INTERNAL;
         }
     };
-    let tasks: Vec<sim::Task> = if args.tasks == "all" {
+    let tasks: Vec<grading::Task> = if args.tasks == "all" {
         all_tasks
     } else {
         let mut out = Vec::new();
         for id in args.tasks.split(',') {
-            match all_tasks.iter().find(|t| t.spec.id == id.trim()) {
+            match all_tasks.iter().find(|t| t.id() == id.trim()) {
                 Some(t) => out.push(t.clone()),
                 None => {
-                    let ids: Vec<&str> = all_tasks.iter().map(|t| t.spec.id.as_str()).collect();
+                    let ids: Vec<&str> = all_tasks.iter().map(|t| t.id()).collect();
                     errln!("error: no task `{id}` (tasks: {})", ids.join(", "));
                     return exit::USAGE;
                 }
@@ -145,7 +145,7 @@ pub fn run(args: &EvalArgs) -> u8 {
                         Ok(d) => d,
                         Err(e) => {
                             if let Ok(mut errs) = errors.lock() {
-                                errs.push(format!("{} trial {k}: {e}", task.spec.id));
+                                errs.push(format!("{} trial {k}: {e}", task.id()));
                             }
                             continue;
                         }
@@ -163,19 +163,18 @@ pub fn run(args: &EvalArgs) -> u8 {
                             break;
                         }
                     };
-                    let input = Input::new(&demo, Some(task));
+                    let input = Input::new(&demo, Some(&task.scenario));
                     let frames = DemoFrames(&demo);
                     for &m in &methods {
                         let t0 = Instant::now();
-                        let Some(result) = runtime.block_on(trial(
+                        let result = runtime.block_on(trial(
                             m,
+                            task,
                             &input,
                             provider.as_ref(),
                             &frames,
                             args.rounds,
-                        )) else {
-                            continue;
-                        };
+                        ));
                         let o = &result.outcome;
                         let n = done.lock().map(|mut d| {
                             *d += 1;
@@ -184,11 +183,11 @@ pub fn run(args: &EvalArgs) -> u8 {
                         let bar = progress_bar(n.unwrap_or(0), total);
                         match &o.unanswered {
                             Some(why) => {
-                                errln!("{bar} {} trial {k} {}: n/a ({why})", task.spec.id, m.name())
+                                errln!("{bar} {} trial {k} {}: n/a ({why})", task.id(), m.name())
                             }
                             None => errln!(
                                 "{bar} {} trial {k} {}: F {} T {} C {}",
-                                task.spec.id,
+                                task.id(),
                                 m.name(),
                                 u8::from(o.found),
                                 u8::from(o.trivial),
@@ -197,7 +196,7 @@ pub fn run(args: &EvalArgs) -> u8 {
                         }
                         if let Ok(mut r) = rows.lock() {
                             r.push(TrialRow {
-                                task: task.spec.id.clone(),
+                                task: task.id().to_string(),
                                 method: m.name(),
                                 trial: k,
                                 found: o.found,
@@ -245,12 +244,12 @@ fn progress_bar(done: usize, total: usize) -> String {
     format!("[{}{}] {done}/{total}", "#".repeat(filled), "-".repeat(20 - filled))
 }
 
-fn task_order(tasks: &[sim::Task], id: &str) -> usize {
-    tasks.iter().position(|t| t.spec.id == id).unwrap_or(usize::MAX)
+fn task_order(tasks: &[grading::Task], id: &str) -> usize {
+    tasks.iter().position(|t| t.id() == id).unwrap_or(usize::MAX)
 }
 
 fn markdown(
-    tasks: &[sim::Task],
+    tasks: &[grading::Task],
     methods: &[EvalMethod],
     rows: &[TrialRow],
     args: &EvalArgs,
@@ -259,12 +258,12 @@ fn markdown(
     let mut scores: BTreeMap<(usize, usize), Score> = BTreeMap::new();
     for r in rows {
         let (Some(t), Some(m)) = (
-            tasks.iter().position(|t| t.spec.id == r.task),
+            tasks.iter().position(|t| t.id() == r.task),
             methods.iter().position(|m| m.name() == r.method),
         ) else {
             continue;
         };
-        let o = pipeline::evaluate::Outcome {
+        let o = evaluate::Outcome {
             found: r.found,
             trivial: r.trivial,
             aligned: r.aligned,
@@ -289,7 +288,7 @@ fn markdown(
         for (m, method) in methods.iter().enumerate() {
             let s = scores.get(&(t, m)).cloned().unwrap_or_default();
             let [f, tr, c] = s.cells();
-            out.push_str(&format!("| {} | {} | {f} | {tr} | {c} |\n", task.spec.id, method.name()));
+            out.push_str(&format!("| {} | {} | {f} | {tr} | {c} |\n", task.id(), method.name()));
         }
     }
     for (m, method) in methods.iter().enumerate() {

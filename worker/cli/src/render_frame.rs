@@ -46,7 +46,7 @@ pub fn render_error(e: &RenderError) -> u8 {
 /// `pddl-art render`.
 pub fn run(source: &str, frame: usize, out: &Path) -> u8 {
     let as_path = Path::new(source);
-    let png = if sim::builtin_task(source).is_ok() || !as_path.exists() {
+    let png = if grading::builtin_task(source).is_ok() || !as_path.exists() {
         let task = match sim_inputs::task(source) {
             Ok(t) => t,
             Err(code) => {
@@ -63,7 +63,7 @@ pub fn run(source: &str, frame: usize, out: &Path) -> u8 {
                 return exit::INTERNAL;
             }
         };
-        let run = match task.execute(&steps) {
+        let run = match task.scenario.execute(&steps) {
             Ok(r) => r,
             Err(e) => {
                 errln!("error: the simulation failed (a bug in pddl-art): {e}");
@@ -77,7 +77,7 @@ pub fn run(source: &str, frame: usize, out: &Path) -> u8 {
             );
             return exit::USAGE;
         };
-        let mut frames = match Frames::new(&task.scene) {
+        let mut frames = match Frames::new(&task.scenario.scene) {
             Ok(f) => f,
             Err(code) => return code,
         };

@@ -157,7 +157,7 @@ pub fn run(args: RunArgs) -> u8 {
             }
         };
     // The demo, and the simulated task to execute plans in.
-    let from_task = sim::builtin_task(&args.source).is_ok();
+    let from_task = grading::builtin_task(&args.source).is_ok();
     let mut rendered = true;
     let (demo, task) = if from_task {
         let task = match sim_inputs::task(&args.source) {
@@ -170,8 +170,8 @@ pub fn run(args: RunArgs) -> u8 {
             // graphics adapter it still runs, and the demo (whose frames would be
             // placeholders) is not written.
             Err(exit::RENDER_FAILED) if args.provider.starts_with("builtin") => {
-                let style = demo::Style::human();
-                match demo::record::record_without_images(&task, args.seed, &style, 5.0) {
+                let style = record::Style::human();
+                match record::record_without_images(&task, args.seed, &style, 5.0) {
                     Ok(d) => {
                         errln!(
                             "note: running without frames (the built-in provider does not need them); the demo is not written to the output folder"
@@ -192,7 +192,7 @@ pub fn run(args: RunArgs) -> u8 {
             Ok(d) => d,
             Err(code) => return code,
         };
-        let task = demo.meta.task.id.as_deref().and_then(|id| sim::builtin_task(id).ok());
+        let task = demo.meta.task.id.as_deref().and_then(|id| grading::builtin_task(id).ok());
         (demo, task)
     };
     let start_from = match &args.start_from {
@@ -210,7 +210,7 @@ pub fn run(args: RunArgs) -> u8 {
         Some(t)
             if !args.provider.starts_with("builtin") && !args.provider.starts_with("replay:") =>
         {
-            match Frames::new(&t.scene) {
+            match Frames::new(&t.scenario.scene) {
                 Ok(f) => Some(Mutex::new(f)),
                 Err(code) => return code,
             }
@@ -219,7 +219,8 @@ pub fn run(args: RunArgs) -> u8 {
     };
     let frames = CliFrames { demo: &demo, renderer };
     let task_text = TaskText::of_demo(&demo);
-    let input = Input { task: task_text, demo: &demo, sim_task: task.as_ref(), start_from };
+    let scenario = task.as_ref().map(|t| &t.scenario);
+    let input = Input { task: task_text, demo: &demo, scenario, start_from };
     let config = Config { method, rounds_per_check: args.rounds, concurrency: args.concurrency };
     let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
         Ok(r) => r,

@@ -16,10 +16,11 @@ pub fn run(demo_path: &Path, task_id: &str, plan_path: &Path, json: bool) -> u8 
         Ok(d) => d,
         Err(code) => return code,
     };
-    let (task, steps, run) = match sim_inputs::execute(task_id, plan_path) {
+    let (task, steps, graded) = match sim_inputs::execute(task_id, plan_path) {
         Ok(x) => x,
         Err(code) => return code,
     };
+    let run = graded.execution;
     if run.steps.is_empty() {
         match &run.failure {
             Some(f) => outln!("nothing to match: {f}"),
@@ -27,7 +28,7 @@ pub fn run(demo_path: &Path, task_id: &str, plan_path: &Path, json: bool) -> u8 
         }
         return if run.failure.is_some() { exit::STEP_FAILED } else { exit::USAGE };
     }
-    let segments = match align(&demo, &task.scene, &run, &dtw::Weights::default()) {
+    let segments = match align(&demo, &task.scenario.scene, &run, &dtw::Weights::default()) {
         Ok(s) => s,
         Err(e) => {
             errln!("error: cannot match: {e}");
@@ -60,7 +61,7 @@ pub fn run(demo_path: &Path, task_id: &str, plan_path: &Path, json: bool) -> u8 
             .collect();
         let out = serde_json::json!({
             "demo": demo_path.display().to_string(),
-            "task": task.spec.id,
+            "task": task.id(),
             "segments": list,
             "failure": run.failure,
         });

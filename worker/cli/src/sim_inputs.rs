@@ -4,7 +4,8 @@
 use std::path::Path;
 
 use demo::{Demo, Files};
-use sim::{Step, Task};
+use grading::Task;
+use sim::Step;
 
 use crate::check::plural;
 use crate::exit;
@@ -13,7 +14,7 @@ use crate::output::{errln, outln};
 
 /// The built-in task `id`, or the exit code after saying which tasks exist.
 pub fn task(id: &str) -> Result<Task, u8> {
-    sim::builtin_task(id).map_err(|e| {
+    grading::builtin_task(id).map_err(|e| {
         errln!("error: {e}");
         exit::USAGE
     })
@@ -50,10 +51,10 @@ pub fn plan(path: &Path) -> Result<Vec<Step>, u8> {
 
 /// Reads `plan_path` and executes it in task `task_id`'s simulation, or returns the exit
 /// code after saying what went wrong.
-pub fn execute(task_id: &str, plan_path: &Path) -> Result<(Task, Vec<Step>, sim::Execution), u8> {
+pub fn execute(task_id: &str, plan_path: &Path) -> Result<(Task, Vec<Step>, grading::Graded), u8> {
     let task = task(task_id)?;
     let steps = plan(plan_path)?;
-    let run = task.execute(&steps).map_err(|e| {
+    let run = task.run(&steps).map_err(|e| {
         errln!("error: the simulation failed (a bug in pddl-art): {e}");
         exit::INTERNAL
     })?;

@@ -9,7 +9,7 @@ use crate::sim_inputs;
 
 /// `pddl-art tasks`.
 pub fn list(json: bool) -> u8 {
-    let tasks = match sim::builtin_tasks() {
+    let tasks = match grading::builtin_tasks() {
         Ok(t) => t,
         Err(e) => {
             errln!("error: the built-in tasks are broken (a bug in pddl-art): {e}");
@@ -20,7 +20,7 @@ pub fn list(json: bool) -> u8 {
         let list: Vec<serde_json::Value> = tasks
             .iter()
             .map(|t| {
-                let s = &t.spec;
+                let (s, g) = (&t.scenario.spec, &t.grading.spec);
                 serde_json::json!({
                     "id": s.id,
                     "name": s.name,
@@ -29,10 +29,10 @@ pub fn list(json: bool) -> u8 {
                     "scene": s.scene,
                     "objects": s.objects,
                     "actions": s.actions,
-                    "plan_length": s.plan_length,
-                    "paper_plan_length": s.paper_plan_length,
+                    "plan_length": g.plan_length,
+                    "paper_plan_length": g.paper_plan_length,
                     "description": s.description,
-                    "expert_plan": s.expert_plan,
+                    "expert_plan": g.expert_plan,
                 })
             })
             .collect();
@@ -41,14 +41,14 @@ pub fn list(json: bool) -> u8 {
     }
     outln!("{:<16} {:<10} {:<7} {:>5} {:>6}  objects", "id", "domain", "level", "plan", "paper");
     for t in &tasks {
-        let s = &t.spec;
+        let (s, g) = (&t.scenario.spec, &t.grading.spec);
         outln!(
             "{:<16} {:<10} {:<7} {:>5} {:>6}  {}",
             s.id,
             s.domain,
             s.difficulty,
-            s.plan_length,
-            s.paper_plan_length,
+            g.plan_length,
+            g.paper_plan_length,
             s.objects.join(", ")
         );
     }
@@ -57,13 +57,14 @@ pub fn list(json: bool) -> u8 {
 
 /// `pddl-art exec TASK PLAN`.
 pub fn exec(task_id: &str, plan_path: &Path, json: bool) -> u8 {
-    let (task, steps, run) = match sim_inputs::execute(task_id, plan_path) {
+    let (task, steps, graded) = match sim_inputs::execute(task_id, plan_path) {
         Ok(x) => x,
         Err(code) => return code,
     };
+    let grading::Graded { execution: run, success } = graded;
     let code = if run.failure.is_some() {
         exit::STEP_FAILED
-    } else if !run.success.success {
+    } else if !success.success {
         exit::TASK_UNMET
     } else {
         exit::OK
@@ -83,13 +84,13 @@ pub fn exec(task_id: &str, plan_path: &Path, json: bool) -> u8 {
             })
             .collect();
         let out = serde_json::json!({
-            "task": task.spec.id,
+            "task": task.id(),
             "plan": plan_path.display().to_string(),
             "executed": run.failure.is_none(),
-            "success": run.success.success && run.failure.is_none(),
+            "success": success.success && run.failure.is_none(),
             "steps": steps_json,
             "failure": run.failure,
-            "criteria": run.success.checks,
+            "criteria": success.checks,
             "samples": run.samples.len(),
             "duration_s": run.samples.len().checked_sub(1).map_or(0.0, t),
         });
@@ -108,23 +109,23 @@ pub fn exec(task_id: &str, plan_path: &Path, json: bool) -> u8 {
         }
     }
     outln!("success criteria:");
-    for c in &run.success.checks {
+    for c in &success.checks {
         let when = c.at_sample.map(|k| format!(" (at {:.1} s)", t(k))).unwrap_or_default();
         outln!("  [{}] {}{when}", if c.met { "met" } else { "not met" }, c.criterion);
     }
-    let met = run.success.checks.iter().filter(|c| c.met).count();
-    match (&run.failure, run.success.success) {
+    let met = success.checks.iter().filter(|c| c.met).count();
+    match (&run.failure, success.success) {
         (Some(f), _) => outln!(
             "plan failed at step {} of {n}; {met} of {} criteria met",
             f.step,
-            run.success.checks.len()
+            success.checks.len()
         ),
         (None, true) => {
-            outln!("task done: {n} steps executed, all {} criteria met", run.success.checks.len())
+            outln!("task done: {n} steps executed, all {} criteria met", success.checks.len())
         }
         (None, false) => outln!(
             "task not done: {n} steps executed, {met} of {} criteria met",
-            run.success.checks.len()
+            success.checks.len()
         ),
     }
     code

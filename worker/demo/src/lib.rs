@@ -1,7 +1,7 @@
-//! Demonstrations for PDDL-ART: the expert plan recorded in the simulator with a seeded,
-//! human-like style (so that Λ's own executions do not match it trivially), keyframes by
-//! the paper's proximity heuristic, and the demo file format a user can also produce from
-//! their own robot (a folder or `.zip`: `demo.json`, `trajectory.jsonl`, PNG frames).
+//! Demonstrations for PDDL-ART: the demo file format a user produces from their own robot
+//! (a folder or `.zip`: `demo.json`, `trajectory.jsonl`, PNG frames) or the `record` crate
+//! produces from a simulated expert, keyframes by the paper's proximity heuristic, and the
+//! per-action alignment of an execution with a demonstration (equation 1).
 //!
 //! **API boundary.** Values in, values out: files are a map from relative path to bytes
 //! ([`Files`]); the caller reads and writes them, and renders the frames.
@@ -12,8 +12,7 @@ pub mod files;
 pub mod format;
 pub mod keyframes;
 pub mod read;
-pub mod record;
-pub mod style;
+pub mod scene_info;
 pub mod write;
 
 pub use align::{AlignError, Segment, align};
@@ -21,5 +20,4 @@ pub use files::Files;
 pub use format::{Demo, Frame, Meta, PoseRecord, TrajectoryPoint};
 pub use keyframes::{Keyframe, Reason, keyframes};
 pub use read::{Defect, DemoError, read_demo};
-pub use record::{Recording, record};
-pub use style::Style;
+pub use scene_info::door_names;

@@ -15,11 +15,11 @@ mod native {
     #![allow(clippy::unwrap_used, clippy::expect_used)] // A benchmark fails by panicking.
 
     use criterion::{Criterion, criterion_group};
-    use demo::record::draft;
-    use demo::{Style, record};
+    use record::draft;
+    use record::{Style, record};
 
     fn longest_demo() -> demo::Demo {
-        let task = sim::builtin_task("cooking-prep-2").unwrap();
+        let task = grading::builtin_task("cooking-prep-2").unwrap();
         let rec = record(&task, 0, &Style::human()).unwrap();
         let d = draft(&task, &rec, 1.0);
         let frames = vec![Vec::new(); d.frame_samples.len()];

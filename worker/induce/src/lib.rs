@@ -55,7 +55,7 @@ use crate::vocabulary::Observer;
 
 /// The built-in scene a demonstration names (`demo.meta.task.scene`), if there is one.
 pub fn scene_of(demo: &Demo) -> Option<SceneSpec> {
-    demo.meta.task.scene.as_deref().and_then(|name| sim::task::builtin_scene(name).ok())
+    demo.meta.task.scene.as_deref().and_then(|name| sim::scenario::builtin_scene(name).ok())
 }
 
 /// Induces a PDDL domain and problem from `demo`'s annotated action segments, with the

@@ -6,12 +6,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use demo::format::{Demo, StepSpan};
-use demo::record::draft;
-use demo::{Style, record};
 use induce::{InduceError, induce, scene_of, states};
+use record::draft;
+use record::{Style, record};
 
 fn demo_of(id: &str, seed: u64) -> Demo {
-    let task = sim::builtin_task(id).unwrap();
+    let task = grading::builtin_task(id).unwrap();
     let rec = record(&task, seed, &Style::human()).unwrap();
     let d = draft(&task, &rec, 1.0);
     let frames = vec![Vec::new(); d.frame_samples.len()];

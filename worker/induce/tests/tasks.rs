@@ -8,10 +8,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use demo::format::Demo;
-use demo::record::draft;
-use demo::{Style, record};
+use grading::{Task, builtin_tasks};
 use planner::search::{Budget, Mode, Outcome, Unlimited, search};
-use sim::{Step, Task, builtin_tasks};
+use record::draft;
+use record::{Style, record};
+use sim::Step;
 
 fn demo_of(task: &Task, seed: u64) -> Demo {
     let rec = record(task, seed, &Style::human()).unwrap();
@@ -61,14 +62,14 @@ fn run(task: &Task, demo: &Demo, scene: Option<&scene::SceneSpec>) -> Result<usi
     if steps.is_empty() {
         return Err("empty plan".into());
     }
-    let ex = task.execute(&steps).map_err(|e| e.to_string())?;
+    let graded = task.run(&steps)?;
     let text: Vec<String> = steps.iter().map(|s| s.to_string()).collect();
-    if let Some(f) = &ex.failure {
+    if let Some(f) = &graded.execution.failure {
         return Err(format!("{f}\nplan: {}", text.join(" ")));
     }
-    if !ex.success.success {
+    if !graded.success.success {
         let unmet: Vec<&str> =
-            ex.success.checks.iter().filter(|c| !c.met).map(|c| c.criterion.as_str()).collect();
+            graded.success.checks.iter().filter(|c| !c.met).map(|c| c.criterion.as_str()).collect();
         return Err(format!("unmet {}\nplan: {}", unmet.join("; "), text.join(" ")));
     }
     Ok(steps.len())
@@ -76,10 +77,10 @@ fn run(task: &Task, demo: &Demo, scene: Option<&scene::SceneSpec>) -> Result<usi
 
 #[test]
 fn engine_tasks_succeed_without_the_scene() {
-    for task in builtin_tasks().unwrap().iter().filter(|t| t.spec.domain == "engine") {
+    for task in builtin_tasks().unwrap().iter().filter(|t| t.scenario.spec.domain == "engine") {
         let demo = demo_of(task, 0);
-        let n = run(task, &demo, None).unwrap_or_else(|e| panic!("{}: {e}", task.spec.id));
-        assert_eq!(n, task.spec.plan_length, "{}", task.spec.id);
+        let n = run(task, &demo, None).unwrap_or_else(|e| panic!("{}: {e}", task.id()));
+        assert_eq!(n, task.grading.spec.plan_length, "{}", task.id());
     }
 }
 
@@ -88,13 +89,13 @@ fn every_task_is_induced_planned_and_executed_successfully() {
     let mut report = Vec::new();
     let mut failures = Vec::new();
     for task in builtin_tasks().unwrap() {
-        let id = task.spec.id.clone();
+        let id = task.id().to_string();
         for seed in 0..3 {
             let demo = demo_of(&task, seed);
             match run(&task, &demo, induce::scene_of(&demo).as_ref()) {
                 Ok(n) => report.push(format!(
                     "{id} seed {seed}: plan of {n} steps (expert {})",
-                    task.spec.plan_length
+                    task.grading.spec.plan_length
                 )),
                 Err(e) => failures.push(format!("{id} seed {seed}: {e}")),
             }

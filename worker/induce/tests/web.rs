@@ -5,16 +5,16 @@
 #![cfg(target_arch = "wasm32")]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use demo::record::draft;
-use demo::{Style, record};
 use planner::search::{Budget, Mode, Outcome, Unlimited, search};
+use record::draft;
+use record::{Style, record};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_browser);
 
 #[wasm_bindgen_test]
 fn check_oil_is_induced_planned_and_executed() {
-    let task = sim::builtin_task("check-oil").unwrap();
+    let task = grading::builtin_task("check-oil").unwrap();
     let rec = record(&task, 0, &Style::human()).unwrap();
     let d = draft(&task, &rec, 1.0);
     let png = render::Image::filled(512, 384, [40, 40, 40, 255]).to_png().unwrap();
@@ -35,9 +35,9 @@ fn check_oil_is_induced_planned_and_executed() {
     };
     let steps: Vec<sim::Step> =
         ops.iter().map(|&o| sim::Step::parse(&t.op_name(o)).unwrap()).collect();
-    assert_eq!(steps.len(), task.spec.plan_length);
-    let ex = task.execute(&steps).unwrap();
-    assert!(ex.failure.is_none() && ex.success.success, "{:?}", ex.success);
+    assert_eq!(steps.len(), task.grading.spec.plan_length);
+    let g = task.run(&steps).unwrap();
+    assert!(g.execution.failure.is_none() && g.success.success, "{:?}", g.success);
 
     let mut bare = demo.clone();
     bare.meta.source.steps.clear();

@@ -131,7 +131,7 @@ fn geometric(atom: &str) -> Option<(bool, String)> {
 /// The execution's trajectory as a demo (same metadata, the execution's steps as the
 /// annotated segments), so that the vocabulary is evaluated the same way on both.
 pub fn execution_as_demo(demo: &Demo, scene: &scene::SceneSpec, run: &sim::Execution) -> Demo {
-    let doors = demo::record::door_names(scene);
+    let doors = demo::door_names(scene);
     let pose = |p: &[f32; 7]| PoseRecord {
         xyz_m: [p[0], p[1], p[2]].map(f64::from),
         xyzw: [p[3], p[4], p[5], p[6]].map(f64::from),

@@ -1,10 +1,10 @@
 //! Stage 2, execution: the plan through Λ in the task's simulation. A physically impossible
 //! step is feedback for the model: the prefix that ran, the failed step and the reason, and
-//! the whole plan. (The task's success criteria are never used here: they are the ground
-//! truth for evaluation, not something the pipeline may look at.)
+//! the whole plan. (Whether the run did the task is not known here: the success criteria
+//! are the grading's, for evaluation, out of the pipeline's reach.)
 
 use serde::{Deserialize, Serialize};
-use sim::{Execution, Step, Task};
+use sim::{Execution, Scenario, Step};
 
 /// What executing the plan showed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -24,8 +24,11 @@ pub struct ExecutionReport {
 #[error("the simulation failed: {0}")]
 pub struct ExecutionError(pub String);
 
-/// Executes `plan` (one `(action arg ...)` per step) in `task`'s simulation.
-pub fn check(task: &Task, plan: &[String]) -> Result<(ExecutionReport, Execution), ExecutionError> {
+/// Executes `plan` (one `(action arg ...)` per step) in `scenario`'s simulation.
+pub fn check(
+    scenario: &Scenario,
+    plan: &[String],
+) -> Result<(ExecutionReport, Execution), ExecutionError> {
     let mut steps = Vec::with_capacity(plan.len());
     for (k, s) in plan.iter().enumerate() {
         match Step::parse(s) {
@@ -36,12 +39,12 @@ pub fn check(task: &Task, plan: &[String]) -> Result<(ExecutionReport, Execution
                     action: s.clone(),
                     reason: "the step is not `(action arg ...)`".into(),
                 };
-                let run = task.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
+                let run = scenario.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
                 return Ok((report(plan, run.steps.clone(), Some(failure)), run));
             }
         }
     }
-    let run = task.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
+    let run = scenario.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
     Ok((report(plan, run.steps.clone(), run.failure.clone()), run))
 }
 

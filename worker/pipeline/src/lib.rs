@@ -18,7 +18,6 @@
 pub mod builtin;
 pub mod cancel;
 pub mod cross_validation;
-pub mod evaluate;
 pub mod event;
 pub mod execution;
 pub mod feasibility;

@@ -128,7 +128,7 @@ impl MistakesProvider {
 
     /// Makes one seeded mistake in the built-in direct plan `text`; the reply says which.
     fn direct_plan(&self, text: &str, actions: &[String]) -> String {
-        let plan = crate::evaluate::parse_direct_plan(text, actions);
+        let plan = crate::reply::parse_direct_plan(text, actions);
         let seed = self.seed;
         match crate::plan_mistakes::seeded(&plan, seed) {
             Some((wrong, m)) => format!(

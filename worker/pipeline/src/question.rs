@@ -186,3 +186,27 @@ impl Question {
         }
     }
 }
+
+/// The keyframes a method shows the model: the first frame, every keyframe, the last.
+pub fn keyframes(demo: &demo::Demo) -> Vec<FrameRef> {
+    let mut out: Vec<FrameRef> = demo
+        .frames
+        .first()
+        .map(|f| FrameRef::Demo { index: f.index, sample: f.sample })
+        .into_iter()
+        .collect();
+    for k in &demo.meta.keyframes {
+        if let Some(index) = demo.trajectory.get(k.sample).and_then(|p| p.frame) {
+            let f = FrameRef::Demo { index, sample: k.sample };
+            if !out.contains(&f) {
+                out.push(f);
+            }
+        }
+    }
+    if let Some(f) = demo.frames.last().map(|f| FrameRef::Demo { index: f.index, sample: f.sample })
+        && !out.contains(&f)
+    {
+        out.push(f);
+    }
+    out
+}

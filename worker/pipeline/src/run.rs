@@ -54,16 +54,17 @@ pub struct Input<'a> {
     pub task: TaskText,
     /// The demonstration.
     pub demo: &'a Demo,
-    /// The simulated task to execute plans in (stage 2), if the demo's scene is built in.
-    pub sim_task: Option<&'a sim::Task>,
+    /// The scenario to execute plans in (stage 2), if the demo's scene is built in: the
+    /// scene and the robot's action library, never how the task is graded.
+    pub scenario: Option<&'a sim::Scenario>,
     /// The user's own draft, checked and corrected instead of asking PDDLGen for one.
     pub start_from: Option<PddlPair>,
 }
 
 impl<'a> Input<'a> {
-    /// A run on `demo` (its own task text), executing plans in `sim_task` if given.
-    pub fn new(demo: &'a Demo, sim_task: Option<&'a sim::Task>) -> Input<'a> {
-        Input { task: TaskText::of_demo(demo), demo, sim_task, start_from: None }
+    /// A run on `demo` (its own task text), executing plans in `scenario` if given.
+    pub fn new(demo: &'a Demo, scenario: Option<&'a sim::Scenario>) -> Input<'a> {
+        Input { task: TaskText::of_demo(demo), demo, scenario, start_from: None }
     }
 }
 
@@ -207,7 +208,7 @@ impl Runner<'_, '_> {
         Context {
             frames: self.frames,
             demo: self.input.demo,
-            scene: self.input.sim_task.map(|t| &t.scene),
+            scene: self.input.scenario.map(|t| &t.scene),
             execution: self.execution.as_ref(),
         }
     }
@@ -222,7 +223,7 @@ impl Runner<'_, '_> {
     async fn ask_all(&mut self, questions: Vec<Question>) -> Result<Vec<Option<String>>, Stop> {
         self.check_cancel()?;
         let replies: Vec<Result<Reply, _>> = {
-            let scene = self.input.sim_task.map(|t| &t.scene);
+            let scene = self.input.scenario.map(|t| &t.scene);
             let mut tools: Vec<Tools<'_>> = questions
                 .iter()
                 .map(|_| Tools {
@@ -282,7 +283,7 @@ impl Runner<'_, '_> {
             self.finished(Stage::Generate, true, "the user's own files");
             return Ok(());
         }
-        let keyframes = crate::evaluate::keyframes(self.input.demo);
+        let keyframes = crate::question::keyframes(self.input.demo);
         let mut previous_error = None;
         for round in 0..=self.config.rounds_per_check {
             if round > 0 {

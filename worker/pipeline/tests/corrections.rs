@@ -7,13 +7,14 @@
 #![cfg(not(target_arch = "wasm32"))] // Native tests; see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use demo::{Demo, Style};
+use demo::Demo;
 use pipeline::event::{Event, Stage};
 use pipeline::scripted::SCRIPTED_LABEL;
 use pipeline::{
     CancelToken, Check, Config, Input, Method, NoFrames, ReplayProvider, RunRecord,
     ScriptedProvider, TaskText, run,
 };
+use record::Style;
 
 const DOMAIN: &str = include_str!("../../../assets/pddl/engine/domain.pddl");
 const PROBLEM: &str = include_str!("../../../assets/pddl/engine/check-oil.pddl");
@@ -40,14 +41,14 @@ fn good() -> String {
 const OK: &str = "{\"mismatches\": []}";
 
 struct Fixture {
-    task: sim::Task,
+    task: grading::Task,
     demo: Demo,
 }
 
 fn fixture() -> Fixture {
-    let task = sim::builtin_task("check-oil").unwrap();
-    let rec = demo::record(&task, 1, &Style::human()).unwrap();
-    let d = demo::record::draft(&task, &rec, 2.0);
+    let task = grading::builtin_task("check-oil").unwrap();
+    let rec = record::record(&task, 1, &Style::human()).unwrap();
+    let d = record::draft(&task, &rec, 2.0);
     let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
     let frames = vec![png; d.frame_samples.len()];
     let demo = d.finish(frames).unwrap();
@@ -60,8 +61,12 @@ fn task_text(f: &Fixture) -> TaskText {
 
 fn go(f: &Fixture, replies: Vec<(&str, String)>, config: &Config) -> (RunRecord, usize) {
     let provider = ScriptedProvider::new(replies);
-    let input =
-        Input { task: task_text(f), demo: &f.demo, sim_task: Some(&f.task), start_from: None };
+    let input = Input {
+        task: task_text(f),
+        demo: &f.demo,
+        scenario: Some(&f.task.scenario),
+        start_from: None,
+    };
     let mut seen = 0;
     let mut sink = |_: &Event| seen += 1;
     let record =
@@ -362,8 +367,12 @@ fn predicate_evaluations_run_concurrently_bounded_and_in_step_order() {
             in_flight: Default::default(),
             most: most.clone(),
         };
-        let input =
-            Input { task: task_text(&f), demo: &f.demo, sim_task: Some(&f.task), start_from: None };
+        let input = Input {
+            task: task_text(&f),
+            demo: &f.demo,
+            scenario: Some(&f.task.scenario),
+            start_from: None,
+        };
         let config = Config { concurrency, ..Config::default() };
         let r = spin(run(&input, &provider, &NoFrames, &config, &CancelToken::new(), &mut |_| {}));
         assert_eq!(provider.inner.remaining(), 0, "concurrency {concurrency}");
@@ -447,8 +456,12 @@ fn a_record_replays_byte_for_byte() {
     let back: RunRecord = serde_json::from_str(&json).unwrap();
     assert_eq!(back, r);
     let replay = ReplayProvider::new(&back);
-    let input =
-        Input { task: task_text(&f), demo: &f.demo, sim_task: Some(&f.task), start_from: None };
+    let input = Input {
+        task: task_text(&f),
+        demo: &f.demo,
+        scenario: Some(&f.task.scenario),
+        start_from: None,
+    };
     let again = block_on(run(
         &input,
         &replay,
@@ -466,8 +479,12 @@ fn a_record_replays_byte_for_byte() {
 fn a_cancelled_run_stops_at_the_next_step() {
     let f = fixture();
     let provider = ScriptedProvider::new(vec![("generate", good())]);
-    let input =
-        Input { task: task_text(&f), demo: &f.demo, sim_task: Some(&f.task), start_from: None };
+    let input = Input {
+        task: task_text(&f),
+        demo: &f.demo,
+        scenario: Some(&f.task.scenario),
+        start_from: None,
+    };
     let cancel = CancelToken::new();
     cancel.cancel();
     let r = block_on(run(&input, &provider, &NoFrames, &Config::default(), &cancel, &mut |_| {}));
@@ -506,7 +523,7 @@ fn a_users_own_draft_is_checked_instead_of_generated() {
     let input = Input {
         task: task_text(&f),
         demo: &f.demo,
-        sim_task: Some(&f.task),
+        scenario: Some(&f.task.scenario),
         start_from: Some(pipeline::PddlPair { domain: broken, problem: PROBLEM.into() }),
     };
     let r = block_on(run(

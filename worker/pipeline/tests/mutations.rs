@@ -11,7 +11,7 @@
 use std::future::Future;
 use std::task::{Context as TaskContext, Poll, Waker};
 
-use demo::{Demo, Style};
+use demo::Demo;
 use pipeline::event::Event;
 use pipeline::mutation::{self, Operator};
 use pipeline::reply::extract_pddl;
@@ -19,6 +19,7 @@ use pipeline::{
     CancelToken, Check, Config, Input, MistakesProvider, NoFrames, PddlPair, Provider, Question,
     RunRecord, TaskText, run,
 };
+use record::Style;
 
 /// Runs a future whose awaits are all ready (the built-in providers never wait).
 fn block_on<F: Future>(future: F) -> F::Output {
@@ -32,7 +33,7 @@ fn block_on<F: Future>(future: F) -> F::Output {
 }
 
 struct Fixture {
-    task: sim::Task,
+    task: grading::Task,
     demo: Demo,
     /// The built-in provider's draft, as the pipeline reads it.
     induced: PddlPair,
@@ -41,15 +42,15 @@ struct Fixture {
 /// Every built-in task with a recorded demo (seed 0) and its induced PDDL.
 fn fixtures() -> Vec<Fixture> {
     let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
-    sim::builtin_tasks()
+    grading::builtin_tasks()
         .unwrap()
         .into_iter()
         .map(|task| {
-            let rec = demo::record(&task, 0, &Style::human()).unwrap();
-            let d = demo::record::draft(&task, &rec, 1.0);
+            let rec = record::record(&task, 0, &Style::human()).unwrap();
+            let d = record::draft(&task, &rec, 1.0);
             let frames = vec![png.clone(); d.frame_samples.len()];
             let demo = d.finish(frames).unwrap();
-            let ind = induce::induce(&demo, Some(&task.scene)).unwrap();
+            let ind = induce::induce(&demo, Some(&task.scenario.scene)).unwrap();
             let text = format!("```pddl\n{}\n```\n```pddl\n{}\n```\n", ind.domain, ind.problem);
             let induced = extract_pddl(&text, None).unwrap();
             Fixture { task, demo, induced }
@@ -62,8 +63,12 @@ fn task_text(f: &Fixture) -> TaskText {
 }
 
 fn go(f: &Fixture, provider: &dyn Provider) -> RunRecord {
-    let input =
-        Input { task: task_text(f), demo: &f.demo, sim_task: Some(&f.task), start_from: None };
+    let input = Input {
+        task: task_text(f),
+        demo: &f.demo,
+        scenario: Some(&f.task.scenario),
+        start_from: None,
+    };
     block_on(run(&input, provider, &NoFrames, &Config::default(), &CancelToken::new(), &mut |_| {}))
 }
 
@@ -83,7 +88,7 @@ fn repaired(f: &Fixture, r: &RunRecord) -> bool {
     else {
         return false;
     };
-    f.task.execute(&steps).is_ok_and(|run| run.failure.is_none() && run.success.success)
+    f.task.run(&steps).is_ok_and(|g| g.execution.failure.is_none() && g.success.success)
 }
 
 fn stage(check: Option<Check>) -> &'static str {
@@ -108,7 +113,7 @@ fn every_operator_applies_to_a_builtin_task_and_undoes_exactly() {
             for seed in 0..4 {
                 let Some((mutated, m)) = mutation::apply(op, &f.induced, seed) else { continue };
                 applied += 1;
-                let id = &f.task.spec.id;
+                let id = &f.task.id();
                 assert_eq!(m.operator, op);
                 assert_ne!(mutated, f.induced, "{op} on {id} changed nothing");
                 assert_eq!(
@@ -133,7 +138,7 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     let f = fixtures().into_iter().next().unwrap();
     let provider = MistakesProvider::with_operator(0, Operator::UndeclaredPredicate);
     assert!(provider.label().contains("simulated mistakes (seed 0"), "{}", provider.label());
-    let scene = Some(&f.task.scene);
+    let scene = Some(&f.task.scenario.scene);
     let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
     let mut tools =
         pipeline::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
@@ -180,7 +185,7 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
 #[test]
 fn a_seed_chooses_among_the_operators_that_apply() {
     let f = fixtures().into_iter().nth(1).unwrap();
-    let scene = Some(&f.task.scene);
+    let scene = Some(&f.task.scenario.scene);
     let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
     let generate =
         Question::Generate { task: task_text(&f), keyframes: Vec::new(), previous_error: None };
@@ -256,7 +261,7 @@ fn mutation_study() {
     for (t, _, cell) in done {
         columns[t].push(cell);
     }
-    let ids: Vec<&str> = fixtures.iter().map(|f| f.task.spec.id.as_str()).collect();
+    let ids: Vec<&str> = fixtures.iter().map(|f| f.task.id()).collect();
     let mut table =
         format!("| operator | {} |\n|---|{}\n", ids.join(" | "), "---|".repeat(ids.len()));
     for (i, op) in Operator::ALL.iter().enumerate() {
@@ -277,12 +282,12 @@ fn mutation_study() {
     for (f, col) in fixtures.iter().zip(&columns) {
         for (op, cell) in Operator::ALL.iter().zip(col) {
             if let Some(c) = cell {
-                eprintln!("  {} / {op}: {}", f.task.spec.id, c.description);
+                eprintln!("  {} / {op}: {}", f.task.id(), c.description);
             }
         }
     }
     for (f, col) in fixtures.iter().zip(&columns) {
-        let id = &f.task.spec.id;
+        let id = &f.task.id();
         for (op, cell) in Operator::ALL.iter().zip(col) {
             let Some(c) = cell else { continue };
             let what = format!(

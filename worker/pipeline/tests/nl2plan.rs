@@ -1,19 +1,18 @@
 //! The NL2PLAN baseline driven by scripted replies (test data): its five model stages with
 //! their answer-criticise-revise loops (the model's own feedback and our automatic checks:
 //! missing actions, undeclared predicates, problem errors), the iteration cap, the plan on
-//! the assembled files judged in the simulator, replay byte for byte, and the built-in
-//! provider declining it (text only: it must not read the demonstration).
+//! the assembled files, and replay byte for byte (the built-in provider declining it is in
+//! the evaluate crate's tests).
 
 #![cfg(not(target_arch = "wasm32"))] // Native tests; the pipeline's wasm tests are in web.rs.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use demo::Demo;
-use pipeline::evaluate::{EvalMethod, trial};
 use pipeline::event::{Event, Stage};
 use pipeline::nl2plan::{ITERATIONS, Nl2PlanStage, Nl2PlanStep};
 use pipeline::{
-    BuiltinProvider, CancelToken, Config, Input, Method, NoFrames, Question, ReplayProvider,
-    RunRecord, ScriptedProvider, run,
+    CancelToken, Config, Input, Method, NoFrames, Question, ReplayProvider, RunRecord,
+    ScriptedProvider, run,
 };
 
 const OK: &str = "{\"mismatches\": []}";
@@ -26,9 +25,9 @@ fn block_on<F: Future>(future: F) -> F::Output {
     pipeline::ready::now(future).expect("the provider answers at once")
 }
 
-fn fixture() -> (sim::Task, Demo) {
-    let task = sim::builtin_task("check-oil").unwrap();
-    let demo = demo::record::record_without_images(&task, 0, &demo::Style::human(), 5.0).unwrap();
+fn fixture() -> (grading::Task, Demo) {
+    let task = grading::builtin_task("check-oil").unwrap();
+    let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     (task, demo)
 }
 
@@ -36,9 +35,9 @@ fn config() -> Config {
     Config { method: Method::Nl2Plan, ..Config::default() }
 }
 
-fn go(task: &sim::Task, demo: &Demo, replies: Vec<(&str, String)>) -> (RunRecord, usize) {
+fn go(task: &grading::Task, demo: &Demo, replies: Vec<(&str, String)>) -> (RunRecord, usize) {
     let provider = ScriptedProvider::new(replies);
-    let input = Input::new(demo, Some(task));
+    let input = Input::new(demo, Some(&task.scenario));
     let record =
         block_on(run(&input, &provider, &NoFrames, &config(), &CancelToken::new(), &mut |_| {}));
     (record, provider.remaining())
@@ -147,7 +146,10 @@ fn nl2plan_builds_the_files_stage_by_stage_and_plans_on_them() {
     assert_eq!(left, 0, "every scripted reply is asked for");
     assert_eq!(r.result.stopped, None);
     assert_eq!(r.method, Method::Nl2Plan);
-    assert_eq!(r.result.plan, task.spec.expert_plan, "the planner's plan on NL2PLAN's files");
+    assert_eq!(
+        r.result.plan, task.grading.spec.expert_plan,
+        "the planner's plan on NL2PLAN's files"
+    );
     let revised = revisions(&r);
     assert_eq!(revised.len(), 4, "{revised:?}");
     assert_eq!(
@@ -250,30 +252,10 @@ fn an_nl2plan_record_replays_byte_for_byte() {
     let back: RunRecord = serde_json::from_str(&json).unwrap();
     assert_eq!(back, r);
     let replay = ReplayProvider::new(&back);
-    let input = Input::new(&demo, Some(&task));
+    let input = Input::new(&demo, Some(&task.scenario));
     let again =
         block_on(run(&input, &replay, &NoFrames, &config(), &CancelToken::new(), &mut |_| {}));
     assert_eq!(again.to_json(), json);
-}
-
-#[test]
-fn the_builtin_provider_declines_nl2plan_and_the_trial_is_not_scored() {
-    let (task, demo) = fixture();
-    let input = Input::new(&demo, Some(&task));
-    let provider = BuiltinProvider::new();
-    let t = block_on(trial(EvalMethod::Pddl(Method::Nl2Plan), &input, &provider, &NoFrames, 1))
-        .unwrap();
-    let why = t.outcome.unanswered.as_deref().unwrap();
-    assert!(why.contains("text-only"), "{why}");
-    let mut score = pipeline::evaluate::Score::default();
-    score.add(&t.outcome);
-    assert_eq!((score.trials, score.unanswered), (0, 1));
-    assert_eq!(score.cells(), ["n/a", "n/a", "n/a"]);
-    // A method it does answer is scored.
-    let t = block_on(trial(EvalMethod::Pddl(Method::PddlArt), &input, &provider, &NoFrames, 1))
-        .unwrap();
-    assert_eq!(t.outcome.unanswered, None);
-    assert!(t.outcome.aligned);
 }
 
 /// The replies above as a scripted-provider file (`pddl-art run --provider scripted:FILE`),

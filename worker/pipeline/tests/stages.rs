@@ -72,18 +72,17 @@ fn cross_validated_steps(record: &pipeline::RunRecord) -> Result<usize, String> 
 
 /// Runs every provider on every task; the lines of the report and the failures.
 fn check_all(
-    tasks: &[sim::Task],
+    tasks: &[grading::Task],
     providers: &[(String, Box<dyn Provider>)],
 ) -> (Vec<String>, Vec<String>) {
     let mut report = Vec::new();
     let mut failures = Vec::new();
     for task in tasks {
-        let demo =
-            demo::record::record_without_images(task, 0, &demo::Style::human(), 5.0).unwrap();
-        let input = Input::new(&demo, Some(task));
+        let demo = record::record_without_images(task, 0, &record::Style::human(), 5.0).unwrap();
+        let input = Input::new(&demo, Some(&task.scenario));
         for (name, provider) in providers {
             let record = at_once(&input, provider.as_ref(), &Config::default()).unwrap();
-            let id = &task.spec.id;
+            let id = task.id();
             match cross_validated_steps(&record) {
                 Ok(n) => report.push(format!("{id} ({name}): {n} steps cross-validated")),
                 Err(e) => failures.push(format!("{id} ({name}): {e}")),
@@ -104,7 +103,7 @@ fn providers() -> Vec<(String, Box<dyn Provider>)> {
 
 #[test]
 fn every_stage_runs_on_the_six_tasks() {
-    let (report, failures) = check_all(&sim::builtin_tasks().unwrap(), &providers());
+    let (report, failures) = check_all(&grading::builtin_tasks().unwrap(), &providers());
     eprintln!("{}", report.join("\n"));
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -118,8 +117,8 @@ fn every_stage_runs_on_the_extra_tasks() {
 
 #[test]
 fn a_run_without_a_scene_says_which_checks_did_not_run() {
-    let task = sim::builtin_task("check-oil").unwrap();
-    let demo = demo::record::record_without_images(&task, 0, &demo::Style::human(), 5.0).unwrap();
+    let task = grading::builtin_task("check-oil").unwrap();
+    let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&demo, None);
     let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
     let not_run: Vec<Stage> = record.result.not_run.iter().map(|n| n.stage).collect();

@@ -6,11 +6,11 @@
 #![cfg(not(target_arch = "wasm32"))] // Native tests.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use demo::Style;
 use pipeline::event::Event;
 use pipeline::{
     CancelToken, Config, FrameRef, FrameSource, Input, Method, TaskText, VlmProvider, run,
 };
+use record::Style;
 use vlm::{Message, Part, Role, ScriptedClient, StopReason, VlmError};
 
 const DOMAIN: &str = include_str!("../../../assets/pddl/engine/domain.pddl");
@@ -35,9 +35,9 @@ fn text(t: &str) -> Result<vlm::ChatResponse, VlmError> {
 
 #[test]
 fn prompts_carry_frames_and_predicates_use_the_tools() {
-    let task = sim::builtin_task("check-oil").unwrap();
-    let rec = demo::record(&task, 0, &Style::human()).unwrap();
-    let d = demo::record::draft(&task, &rec, 1.0);
+    let task = grading::builtin_task("check-oil").unwrap();
+    let rec = record::record(&task, 0, &Style::human()).unwrap();
+    let d = record::draft(&task, &rec, 1.0);
     let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
     let n = d.frame_samples.len();
     let demo = d.finish(vec![png.clone(); n]).unwrap();
@@ -64,7 +64,7 @@ fn prompts_carry_frames_and_predicates_use_the_tools() {
     let client = ScriptedClient::new(replies);
     let provider =
         VlmProvider::new(client, "openai/gpt-4o", "openai/gpt-4o (scripted client: test data)");
-    let input = Input::new(&demo, Some(&task));
+    let input = Input::new(&demo, Some(&task.scenario));
     let r = block_on(run(
         &input,
         &provider,
@@ -138,9 +138,9 @@ fn provider_requests(p: &VlmProvider<ScriptedClient>) -> Vec<vlm::ChatRequest> {
 
 #[test]
 fn a_failing_model_is_a_recorded_error() {
-    let task = sim::builtin_task("check-oil").unwrap();
-    let rec = demo::record(&task, 0, &Style::exact()).unwrap();
-    let d = demo::record::draft(&task, &rec, 0.5);
+    let task = grading::builtin_task("check-oil").unwrap();
+    let rec = record::record(&task, 0, &Style::exact()).unwrap();
+    let d = record::draft(&task, &rec, 0.5);
     let png = render::Image::filled(8, 6, [0, 0, 0, 255]).to_png().unwrap();
     let n = d.frame_samples.len();
     let demo = d.finish(vec![png.clone(); n]).unwrap();
@@ -153,7 +153,7 @@ fn a_failing_model_is_a_recorded_error() {
             objects: vec![],
         },
         demo: &demo,
-        sim_task: None,
+        scenario: None,
         start_from: None,
     };
     let r = block_on(run(

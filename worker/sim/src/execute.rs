@@ -1,7 +1,7 @@
 //! Executing a plan in the simulator through Λ: each step is refined in the state the
 //! previous steps left and run on the physics; the result is the state trajectory with each
-//! step's sample range, the first physical failure (step, action, reason), and the success
-//! criteria's verdict.
+//! step's sample range and the first physical failure (step, action, reason). Whether the
+//! run did the task is for the `grading` crate to judge, not the simulator.
 
 use rapier3d::math::Pose;
 use serde::{Deserialize, Serialize};
@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 use crate::motion::{Limits, Motion, Runner};
 use crate::refine::{Step, refine};
 use crate::sample::Sample;
-use crate::success::{Criteria, SuccessReport};
 use crate::world::{World, WorldError};
 
 /// Where a step's motion is in the trajectory.
@@ -49,8 +48,6 @@ pub struct Execution {
     pub steps: Vec<StepRecord>,
     /// The first step that could not be executed, if any.
     pub failure: Option<Failure>,
-    /// The success criteria on the trajectory.
-    pub success: SuccessReport,
 }
 
 /// How motions are changed while executing (demonstration styles hook in here).
@@ -86,19 +83,14 @@ impl MotionFilter for Exact {
 }
 
 /// Executes `plan` from the scene's initial state.
-pub fn execute(
-    world: &mut World,
-    plan: &[Step],
-    criteria: &Criteria,
-) -> Result<Execution, WorldError> {
-    execute_with(world, plan, criteria, &mut Exact)
+pub fn execute(world: &mut World, plan: &[Step]) -> Result<Execution, WorldError> {
+    execute_with(world, plan, &mut Exact)
 }
 
 /// Executes `plan`, letting `filter` change motions and speeds.
 pub fn execute_with(
     world: &mut World,
     plan: &[Step],
-    criteria: &Criteria,
     filter: &mut dyn MotionFilter,
 ) -> Result<Execution, WorldError> {
     let mut steps = Vec::new();
@@ -124,9 +116,5 @@ pub fn execute_with(
     }
     runner.settle(0.5);
     let samples = std::mem::take(&mut runner.samples);
-    let scene = world.scene().clone();
-    let success = criteria
-        .evaluate(&scene, &samples)
-        .map_err(|e| WorldError::Scene { scene: scene.name.clone(), message: e.to_string() })?;
-    Ok(Execution { samples, steps, failure, success })
+    Ok(Execution { samples, steps, failure })
 }

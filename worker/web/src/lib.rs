@@ -133,7 +133,7 @@ impl DtwWorkload {
 /// alone (recording and rendering excluded; the engine has no clock).
 #[wasm_bindgen]
 pub struct OfflineRun {
-    task: sim::Task,
+    task: grading::Task,
     demo: demo::Demo,
 }
 
@@ -142,16 +142,16 @@ impl OfflineRun {
     /// Records the demo (placeholder frames: the built-in provider reads data, not images).
     #[wasm_bindgen(constructor)]
     pub fn new(task_id: &str, seed: u32) -> Result<OfflineRun, String> {
-        let task = sim::builtin_task(task_id).map_err(|e| e.to_string())?;
+        let task = grading::builtin_task(task_id).map_err(|e| e.to_string())?;
         let demo =
-            demo::record::record_without_images(&task, u64::from(seed), &demo::Style::human(), 5.0)
+            record::record_without_images(&task, u64::from(seed), &record::Style::human(), 5.0)
                 .map_err(|e| e.to_string())?;
         Ok(OfflineRun { task, demo })
     }
 
     /// Runs the pipeline: `{"plan", "stopped", "events", "record_bytes"}`.
     pub fn run(&self) -> String {
-        let input = pipeline::Input::new(&self.demo, Some(&self.task));
+        let input = pipeline::Input::new(&self.demo, Some(&self.task.scenario));
         let provider = pipeline::BuiltinProvider::new();
         let Some(record) = pipeline::run::at_once(&input, &provider, &pipeline::Config::default())
         else {

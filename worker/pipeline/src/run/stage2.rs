@@ -12,7 +12,7 @@ use crate::reply::extract_verdict;
 
 impl Runner<'_, '_> {
     fn execute(&mut self) -> Result<Option<String>, Stop> {
-        let Some(task) = self.input.sim_task else { return Ok(None) };
+        let Some(task) = self.input.scenario else { return Ok(None) };
         match execution::check(task, &self.plan) {
             Ok((report, run)) => {
                 let feedback = (!report.ok).then(|| report.feedback.clone());
@@ -27,7 +27,7 @@ impl Runner<'_, '_> {
 
     pub(super) async fn stage_execution(&mut self) -> Result<(), Stop> {
         self.emit(Event::StageStarted { stage: Stage::Execution });
-        if self.input.sim_task.is_none() {
+        if self.input.scenario.is_none() {
             self.not_run(
                 Stage::Execution,
                 "the demo's scene is not a built-in one, so plans cannot be executed",
@@ -58,7 +58,7 @@ impl Runner<'_, '_> {
 
     /// Why cross-validation cannot run on the latest plan, if it cannot.
     fn cross_validation_blocked(&self) -> Option<String> {
-        if self.input.sim_task.is_none() {
+        if self.input.scenario.is_none() {
             return Some("the demo's scene is not a built-in one, so no plan was executed".into());
         }
         match (&self.execution, &self.symbolic) {
@@ -78,7 +78,7 @@ impl Runner<'_, '_> {
             return Ok(());
         }
         let (Some(task), Some(run), Some(Ok(sym))) =
-            (self.input.sim_task, self.execution.as_ref(), self.symbolic.as_ref())
+            (self.input.scenario, self.execution.as_ref(), self.symbolic.as_ref())
         else {
             return Ok(()); // Excluded by `cross_validation_blocked`.
         };

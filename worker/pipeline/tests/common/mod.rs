@@ -4,14 +4,14 @@
 
 /// The tasks of `fixtures/new_tasks.json`: built-in scenes, their own descriptions, objects,
 /// expert plans and success criteria (no reference PDDL).
-pub fn new_tasks() -> Vec<sim::Task> {
+pub fn new_tasks() -> Vec<grading::Task> {
     let text = include_str!("../fixtures/new_tasks.json");
-    let specs: Vec<sim::task::TaskSpec> = serde_json::from_str(text).unwrap();
-    specs
+    // Each entry holds a scenario's and a grading's fields.
+    let scenarios: Vec<sim::scenario::ScenarioSpec> = serde_json::from_str(text).unwrap();
+    let gradings: Vec<grading::GradingSpec> = serde_json::from_str(text).unwrap();
+    scenarios
         .into_iter()
-        .map(|spec| {
-            let scene = sim::task::builtin_scene(&spec.scene).unwrap();
-            sim::Task { spec, scene, reference_domain: "", reference_problem: "" }
-        })
+        .zip(gradings)
+        .map(|(s, g)| grading::Task::from_specs(s, g).unwrap())
         .collect()
 }

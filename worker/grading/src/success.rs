@@ -4,8 +4,9 @@
 use scene::SceneSpec;
 use serde::{Deserialize, Serialize};
 
+use sim::Sample;
+
 use crate::facts::{FactError, holds};
-use crate::sample::Sample;
 
 /// A task's success criteria.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

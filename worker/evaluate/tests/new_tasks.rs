@@ -10,7 +10,7 @@
 mod common;
 
 use common::new_tasks;
-use pipeline::evaluate::judge;
+use evaluate::judge;
 use pipeline::run::at_once;
 use pipeline::{BuiltinProvider, Config, Input};
 
@@ -19,14 +19,18 @@ fn the_builtin_provider_does_new_tasks_from_their_demonstrations() {
     let mut failures = Vec::new();
     let mut report = Vec::new();
     for task in new_tasks() {
-        let id = task.spec.id.clone();
+        let id = task.id().to_string();
         // The expert plan does the new task (else the fixture is wrong, not the provider).
-        let expert = task.execute(&task.expert_steps().unwrap()).unwrap();
-        assert!(expert.failure.is_none() && expert.success.success, "{id}: {:?}", expert.failure);
+        let expert = task.run(&task.expert_steps().unwrap()).unwrap();
+        assert!(
+            expert.execution.failure.is_none() && expert.success.success,
+            "{id}: {:?}",
+            expert.execution.failure
+        );
         for seed in 0..2 {
-            let demo = demo::record::record_without_images(&task, seed, &demo::Style::human(), 5.0)
-                .unwrap();
-            let input = Input::new(&demo, Some(&task));
+            let demo =
+                record::record_without_images(&task, seed, &record::Style::human(), 5.0).unwrap();
+            let input = Input::new(&demo, Some(&task.scenario));
             let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
             let o = judge(&task, &record.result.plan, true, false);
             report.push(format!("{id} seed {seed}: {} steps, C {}", o.plan.len(), o.aligned));

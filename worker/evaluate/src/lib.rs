@@ -2,18 +2,24 @@
 //! PDDL-ART zero-shot, stage 1 only, full PDDL-ART) and the metrics of one trial: F (a plan
 //! is found, the empty plan included as the paper counts it; for direct plans, the action
 //! sequence executes), T (the plan is trivial: empty), C (the plan, executed in the
-//! simulator, meets the task's success criteria; automatic, no human judgement). The
-//! success criteria are used here only, never by the pipeline.
+//! simulator, meets the task's success criteria; automatic, no human judgement).
+//!
+//! **Architecture invariant.** The success criteria are used here only: this crate depends
+//! on both the pipeline and the grading, and the pipeline on neither this crate nor the
+//! grading, so the pipeline is run on the task's scenario alone and its plan judged after.
+//!
+//! **API boundary.** Values in, values out: no I/O, clock or threads.
 
 use serde::{Deserialize, Serialize};
 
-use crate::cancel::CancelToken;
-use crate::event::Event;
-use crate::provider::{Context, FrameSource, Provider, ProviderError};
-use crate::question::{FrameRef, Question};
-use crate::record::{Method, RunRecord};
-use crate::run::{Config, Input, run};
-use crate::tools::Tools;
+use pipeline::cancel::CancelToken;
+use pipeline::event::Event;
+use pipeline::provider::{Context, FrameSource, Provider, ProviderError};
+use pipeline::question::{Question, keyframes};
+use pipeline::record::{Method, RunRecord};
+use pipeline::reply::parse_direct_plan;
+use pipeline::run::{Config, Input, run};
+use pipeline::tools::Tools;
 
 /// A method of the evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -76,24 +82,24 @@ pub struct Outcome {
 }
 
 /// Executes `plan` in `task` and judges it; `found` and `trivial` come from the method.
-pub fn judge(task: &sim::Task, plan: &[String], found: bool, trivial: bool) -> Outcome {
+pub fn judge(task: &grading::Task, plan: &[String], found: bool, trivial: bool) -> Outcome {
     let steps: Option<Vec<sim::Step>> = plan.iter().map(|s| sim::Step::parse(s)).collect();
     let (aligned, failure, unmet) = match steps {
         None => (false, Some("a step is not `(action arg ...)`".to_string()), Vec::new()),
         Some(steps) if steps.is_empty() => (false, None, Vec::new()),
-        Some(steps) => match task.execute(&steps) {
-            Ok(run) => {
-                let unmet: Vec<String> = run
+        Some(steps) => match task.run(&steps) {
+            Ok(graded) => {
+                let unmet: Vec<String> = graded
                     .success
                     .checks
                     .iter()
                     .filter(|c| !c.met)
                     .map(|c| c.criterion.clone())
                     .collect();
-                let ok = run.failure.is_none();
-                (ok && run.success.success, run.failure.map(|f| f.to_string()), unmet)
+                let failure = graded.execution.failure;
+                (failure.is_none() && graded.success.success, failure.map(|f| f.to_string()), unmet)
             }
-            Err(e) => (false, Some(e.to_string()), Vec::new()),
+            Err(e) => (false, Some(e), Vec::new()),
         },
     };
     Outcome { found, trivial, aligned, plan: plan.to_vec(), failure, unmet, unanswered: None }
@@ -108,54 +114,6 @@ fn declined(events: &[Event]) -> Option<String> {
     }
 }
 
-/// The steps in a direct-plan reply: every `(name arg ...)` whose name is an action.
-pub fn parse_direct_plan(text: &str, actions: &[String]) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut rest = text;
-    while let Some(open) = rest.find('(') {
-        let after = &rest[open + 1..];
-        let Some(close) = after.find(')') else { break };
-        let inner = &after[..close];
-        if !inner.contains('(') {
-            let words: Vec<String> =
-                inner.split_whitespace().map(str::to_ascii_lowercase).collect();
-            if let Some(name) = words.first()
-                && actions.iter().any(|a| a.eq_ignore_ascii_case(name))
-            {
-                out.push(format!("({})", words.join(" ")));
-            }
-            rest = &after[close + 1..];
-        } else {
-            rest = after;
-        }
-    }
-    out
-}
-
-/// The keyframes a method shows the model: the first frame, every keyframe, the last.
-pub fn keyframes(demo: &demo::Demo) -> Vec<FrameRef> {
-    let mut out: Vec<FrameRef> = demo
-        .frames
-        .first()
-        .map(|f| FrameRef::Demo { index: f.index, sample: f.sample })
-        .into_iter()
-        .collect();
-    for k in &demo.meta.keyframes {
-        if let Some(index) = demo.trajectory.get(k.sample).and_then(|p| p.frame) {
-            let f = FrameRef::Demo { index, sample: k.sample };
-            if !out.contains(&f) {
-                out.push(f);
-            }
-        }
-    }
-    if let Some(f) = demo.frames.last().map(|f| FrameRef::Demo { index: f.index, sample: f.sample })
-        && !out.contains(&f)
-    {
-        out.push(f);
-    }
-    out
-}
-
 /// A trial: the method's plan and the events that produced it.
 pub struct TrialRun {
     /// The metrics.
@@ -166,15 +124,16 @@ pub struct TrialRun {
     pub record: Option<RunRecord>,
 }
 
-/// Runs one trial of `method` on `input` (whose `sim_task` must be set: it is judged there).
+/// Runs one trial of `method` on `input` and judges its plan in `task` (the task `input`'s
+/// scenario is of: the pipeline sees the scenario, the judgement the grading).
 pub async fn trial(
     method: EvalMethod,
+    task: &grading::Task,
     input: &Input<'_>,
     provider: &dyn Provider,
     frames: &dyn FrameSource,
     rounds_per_check: usize,
-) -> Option<TrialRun> {
-    let task = input.sim_task?;
+) -> TrialRun {
     match method {
         EvalMethod::VlmPlan | EvalMethod::VlmPlanCot => {
             let question = Question::DirectPlan {
@@ -182,14 +141,9 @@ pub async fn trial(
                 keyframes: keyframes(input.demo),
                 chain_of_thought: method == EvalMethod::VlmPlanCot,
             };
-            let mut tools = Tools {
-                demo: input.demo,
-                execution: None,
-                scene: Some(&task.scene),
-                symbolic: None,
-            };
-            let context =
-                Context { frames, demo: input.demo, scene: Some(&task.scene), execution: None };
+            let scene = input.scenario.map(|s| &s.scene);
+            let mut tools = Tools { demo: input.demo, execution: None, scene, symbolic: None };
+            let context = Context { frames, demo: input.demo, scene, execution: None };
             let reply = provider.ask(&question, &mut tools, context).await;
             let plan = reply
                 .as_ref()
@@ -199,7 +153,7 @@ pub async fn trial(
             outcome.found = !plan.is_empty() && outcome.failure.is_none();
             let events = vec![Event::Asked { question, reply }];
             outcome.unanswered = declined(&events);
-            Some(TrialRun { outcome, events, record: None })
+            TrialRun { outcome, events, record: None }
         }
         EvalMethod::Pddl(m) => {
             let config = Config { method: m, rounds_per_check, ..Config::default() };
@@ -216,7 +170,7 @@ pub async fn trial(
             let trivial = trivial.unwrap_or(false);
             let mut outcome = judge(task, &plan, !plan.is_empty() || trivial, trivial);
             outcome.unanswered = declined(&record.events);
-            Some(TrialRun { outcome, events: Vec::new(), record: Some(record) })
+            TrialRun { outcome, events: Vec::new(), record: Some(record) }
         }
     }
 }

@@ -1,20 +1,30 @@
-//! Recording a demonstration: the task's expert plan executed in the simulator with a
-//! seeded style, then turned into the demo format (trajectory with sensor noise,
-//! keyframes, the camera, the ground-truth step ranges); the caller renders the frames at
-//! the samples [`Draft::frame_samples`] lists and hands the PNGs back to [`Draft::finish`].
+//! Recording demonstrations: a task's expert plan executed in the simulator with a seeded,
+//! human-like style (so that Λ's own executions do not match it trivially), then turned into
+//! the demo format (trajectory with sensor noise, keyframes, the camera, the ground-truth
+//! step ranges); the caller renders the frames at the samples [`Draft::frame_samples`] lists
+//! and hands the PNGs back to [`Draft::finish`].
+//!
+//! Recording needs the expert plan and checks the recording against the success criteria:
+//! it is on the grading side of the pipeline's boundary (the pipeline does not depend on this
+//! crate), and hands the pipeline a demo.
+//!
+//! **API boundary.** Values in, values out: no I/O, clock or threads.
 
-use scene::{CameraSpec, PlaceKind, SceneSpec};
-use sim::geometry::Rng;
-use sim::sample::Pose7;
-use sim::success::SuccessReport;
-use sim::{Failure, Sample, StepRecord, Task, World, execute_with};
+pub mod style;
 
-use crate::format::{
+use demo::format::{
     CameraInfo, Demo, Description, FORMAT, FRAMES_DIR, Frame, FramesInfo, Intrinsics, Meta,
     PoseRecord, Source, StepSpan, TRAJECTORY_FILE, TaskInfo, TrajectoryPoint, Units, VERSION,
 };
-use crate::keyframes::keyframes;
-use crate::style::{Style, Styled};
+use demo::keyframes::keyframes;
+use grading::{SuccessReport, Task};
+use scene::{CameraSpec, SceneSpec};
+use sim::geometry::Rng;
+use sim::sample::Pose7;
+use sim::{Failure, Sample, StepRecord, World, execute_with};
+
+pub use style::Style;
+use style::Styled;
 
 /// The trajectory's sampling rate, hertz (the simulator records at 30 Hz).
 pub const RATE_HZ: f64 = 30.0;
@@ -41,7 +51,7 @@ pub struct Recording {
 pub enum RecordError {
     /// The task's data is unusable.
     #[error(transparent)]
-    Task(#[from] sim::task::TaskError),
+    Task(#[from] grading::GradingError),
     /// The world could not be built.
     #[error(transparent)]
     World(#[from] sim::world::WorldError),
@@ -72,17 +82,21 @@ pub enum RecordError {
 
 /// Records the expert plan of `task` in `style` with `seed`.
 pub fn record(task: &Task, seed: u64, style: &Style) -> Result<Recording, RecordError> {
-    let mut world = World::new(&task.scene)?;
+    let scene = &task.scenario.scene;
+    let mut world = World::new(scene)?;
     let steps = task.expert_steps()?;
-    let mut filter = Styled::new(style, &task.scene, seed);
-    let ex = execute_with(&mut world, &steps, &task.spec.success, &mut filter)?;
-    let id = task.spec.id.clone();
+    let mut filter = Styled::new(style, scene, seed);
+    let ex = execute_with(&mut world, &steps, &mut filter)?;
+    let id = task.id().to_string();
     if let Some(failure) = ex.failure {
         return Err(RecordError::Failed { task: id, seed, failure });
     }
-    if !ex.success.success {
+    let success = task.judge(&ex).map_err(|message| {
+        RecordError::World(sim::world::WorldError::Scene { scene: scene.name.clone(), message })
+    })?;
+    if !success.success {
         let unmet: Vec<&str> =
-            ex.success.checks.iter().filter(|c| !c.met).map(|c| c.criterion.as_str()).collect();
+            success.checks.iter().filter(|c| !c.met).map(|c| c.criterion.as_str()).collect();
         return Err(RecordError::Unsuccessful { task: id, seed, unmet: unmet.join("; ") });
     }
     Ok(Recording {
@@ -91,7 +105,7 @@ pub fn record(task: &Task, seed: u64, style: &Style) -> Result<Recording, Record
         style: style.clone(),
         samples: ex.samples,
         steps: ex.steps,
-        success: ex.success,
+        success,
     })
 }
 
@@ -107,16 +121,6 @@ fn unit(q: [f64; 4]) -> [f64; 4] {
     if n > 0.0 { q.map(|x| x / n) } else { [0.0, 0.0, 0.0, 1.0] }
 }
 
-/// The doors of a scene, by their container's name, in the world's door order.
-pub fn door_names(scene: &SceneSpec) -> Vec<String> {
-    scene
-        .places
-        .iter()
-        .filter(|p| matches!(p.kind, PlaceKind::Container { door: Some(_), .. }))
-        .map(|p| p.name.clone())
-        .collect()
-}
-
 /// The demo-format trajectory of a recording, with the style's sensor noise.
 pub fn trajectory(scene: &SceneSpec, rec: &Recording) -> Vec<TrajectoryPoint> {
     let mut rng = Rng::new(rec.seed ^ 0x0005_e450_0000_0002);
@@ -124,7 +128,7 @@ pub fn trajectory(scene: &SceneSpec, rec: &Recording) -> Vec<TrajectoryPoint> {
     let mut noise = move || {
         if a > 0.0 { [rng.range(-a, a), rng.range(-a, a), rng.range(-a, a)] } else { [0.0; 3] }
     };
-    let doors = door_names(scene);
+    let doors = demo::door_names(scene);
     rec.samples
         .iter()
         .enumerate()
@@ -211,10 +215,11 @@ pub struct Draft {
 
 /// Prepares the demo of `rec` with frames at `fps` (and at keyframes).
 pub fn draft(task: &Task, rec: &Recording, fps: f64) -> Draft {
-    let scene = &task.scene;
+    let scene = &task.scenario.scene;
+    let spec = &task.scenario.spec;
     let trajectory = trajectory(scene, rec);
     let objects: Vec<String> =
-        task.spec.objects.iter().filter(|o| o.as_str() != "gripper").cloned().collect();
+        spec.objects.iter().filter(|o| o.as_str() != "gripper").cloned().collect();
     let keyframes = keyframes(&trajectory, &objects);
     let every = if fps > 0.0 { (RATE_HZ / fps).round().max(1.0) as usize } else { usize::MAX };
     let mut frame_samples: Vec<usize> = (0..trajectory.len()).filter(|k| k % every == 0).collect();
@@ -224,12 +229,12 @@ pub fn draft(task: &Task, rec: &Recording, fps: f64) -> Draft {
     }
     frame_samples.sort_unstable();
     frame_samples.dedup();
-    let d = &task.spec.description;
+    let d = &spec.description;
     let meta = Meta {
         format: FORMAT.to_string(),
         version: VERSION,
         task: TaskInfo {
-            id: Some(task.spec.id.clone()),
+            id: Some(spec.id.clone()),
             scene: Some(scene.name.clone()),
             description: Description::Parts {
                 summary: d.summary.clone(),
@@ -237,11 +242,11 @@ pub fn draft(task: &Task, rec: &Recording, fps: f64) -> Draft {
                 objects: d.objects.clone(),
                 success: d.success.clone(),
             },
-            actions: task.spec.actions.clone(),
-            objects: task.spec.objects.clone(),
+            actions: spec.actions.clone(),
+            objects: spec.objects.clone(),
         },
         tracked_objects: scene.objects.iter().map(|o| o.name.clone()).collect(),
-        articulations: door_names(scene),
+        articulations: demo::door_names(scene),
         units: Units::default(),
         rate_hz: RATE_HZ,
         camera: camera_info(&scene.camera),

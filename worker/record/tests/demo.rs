@@ -7,13 +7,14 @@
 
 use demo::archive::{unzip, zip};
 use demo::format::Demo;
-use demo::record::draft;
 use demo::write::to_files;
-use demo::{Files, Reason, Style, read_demo, record};
-use sim::{Task, builtin_task, builtin_tasks};
+use demo::{Files, Reason, read_demo};
+use grading::{Task, builtin_task, builtin_tasks};
+use record::draft;
+use record::{Style, record};
 
 fn png(task: &Task) -> Vec<u8> {
-    let c = &task.scene.camera;
+    let c = &task.scenario.scene.camera;
     render::Image::filled(c.width_px, c.height_px, [40, 40, 40, 255]).to_png().unwrap()
 }
 
@@ -27,17 +28,17 @@ fn demo_of(task: &Task, seed: u64, fps: f64) -> Demo {
 #[test]
 fn every_task_records_with_a_human_style() {
     for task in builtin_tasks().unwrap() {
-        let exact = task.execute(&task.expert_steps().unwrap()).unwrap();
+        let exact = task.scenario.execute(&task.expert_steps().unwrap()).unwrap();
         for seed in 0..3 {
             let rec = record(&task, seed, &Style::human())
-                .unwrap_or_else(|e| panic!("{} seed {seed}: {e}", task.spec.id));
+                .unwrap_or_else(|e| panic!("{} seed {seed}: {e}", task.id()));
             assert!(rec.success.success);
             // Not Λ's trajectory: a different duration and a different path.
             let ratio = rec.samples.len() as f64 / exact.samples.len() as f64;
             assert!(
                 (ratio - 1.0).abs() > 0.03,
                 "{} seed {seed}: same duration as Λ ({ratio:.3})",
-                task.spec.id
+                task.id()
             );
             let tcp = |s: &sim::Sample| [s.tcp[0], s.tcp[1], s.tcp[2]];
             let n = rec.samples.len().min(exact.samples.len());
@@ -51,7 +52,7 @@ fn every_task_records_with_a_human_style() {
             assert!(
                 mean_gap > 0.02,
                 "{} seed {seed}: the demo follows Λ too closely ({mean_gap:.3} m)",
-                task.spec.id
+                task.id()
             );
         }
         let a = record(&task, 7, &Style::human()).unwrap();
@@ -60,7 +61,7 @@ fn every_task_records_with_a_human_style() {
             sim::digest(&a.samples),
             sim::digest(&b.samples),
             "{}: seeded recording is not repeatable",
-            task.spec.id
+            task.id()
         );
     }
 }

@@ -7,10 +7,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use demo::align::{align, boundary_error_s};
-use demo::record::draft;
-use demo::{Style, record};
 use dtw::Weights;
-use sim::builtin_tasks;
+use grading::builtin_tasks;
+use record::draft;
+use record::{Style, record};
 
 /// The largest offset allowed between a found boundary and the true one, seconds. A pause
 /// before a step (the human style pauses up to 1 s) looks the same whether it is counted as
@@ -23,13 +23,14 @@ fn every_action_is_found_in_a_styled_demo() {
     let mut report = Vec::new();
     let mut errors = Vec::new();
     for task in builtin_tasks().unwrap() {
-        let execution = task.execute(&task.expert_steps().unwrap()).unwrap();
+        let execution = task.scenario.execute(&task.expert_steps().unwrap()).unwrap();
         for seed in 0..2 {
             let rec = record(&task, seed, &Style::human()).unwrap();
             let d = draft(&task, &rec, 1.0);
             let frames = vec![Vec::new(); d.frame_samples.len()];
             let demo = d.finish(frames).unwrap();
-            let segments = align(&demo, &task.scene, &execution, &Weights::default()).unwrap();
+            let segments =
+                align(&demo, &task.scenario.scene, &execution, &Weights::default()).unwrap();
             let truth = &demo.meta.source.steps;
             assert_eq!(segments.len(), truth.len());
             for (s, t) in segments.iter().zip(truth) {
@@ -39,7 +40,7 @@ fn every_action_is_found_in_a_styled_demo() {
                 if err > TOLERANCE_S {
                     report.push(format!(
                         "{} seed {seed} {}: found {:?} ({:.2}..{:.2} s), truth [{}, {}], off by {err:.2} s",
-                        task.spec.id, s.step, s.demo, s.demo_t_s[0], s.demo_t_s[1], t.start, t.end
+                        task.id(), s.step, s.demo, s.demo_t_s[0], s.demo_t_s[1], t.start, t.end
                     ));
                 }
             }
@@ -62,9 +63,8 @@ fn every_action_is_found_in_a_styled_demo() {
 /// on a demonstrated step of the same name (no step is matched onto a different action).
 #[test]
 fn a_reordered_plan_still_finds_its_steps() {
-    let task =
-        builtin_tasks().unwrap().into_iter().find(|t| t.spec.id == "cooking-prep-1").unwrap();
-    let expert = &task.spec.expert_plan;
+    let task = builtin_tasks().unwrap().into_iter().find(|t| t.id() == "cooking-prep-1").unwrap();
+    let expert = &task.grading.spec.expert_plan;
     // The fridge block and the cabinet block of the expert plan, exchanged.
     let split = expert.iter().position(|s| s == "(move_to fridge)").unwrap();
     let cabinet = expert.iter().position(|s| s == "(move_to cabinet)").unwrap();
@@ -72,13 +72,14 @@ fn a_reordered_plan_still_finds_its_steps() {
     plan.extend_from_slice(&expert[cabinet..]);
     plan.extend_from_slice(&expert[split..cabinet]);
     let steps: Vec<sim::Step> = plan.iter().map(|s| sim::Step::parse(s).unwrap()).collect();
-    let execution = task.execute(&steps).unwrap();
-    assert!(execution.failure.is_none() && execution.success.success);
+    let graded = task.run(&steps).unwrap();
+    assert!(graded.execution.failure.is_none() && graded.success.success);
+    let execution = graded.execution;
     let rec = record(&task, 0, &Style::human()).unwrap();
     let d = draft(&task, &rec, 1.0);
     let frames = vec![Vec::new(); d.frame_samples.len()];
     let demo = d.finish(frames).unwrap();
-    let segments = align(&demo, &task.scene, &execution, &Weights::default()).unwrap();
+    let segments = align(&demo, &task.scenario.scene, &execution, &Weights::default()).unwrap();
     let counted: Vec<_> =
         segments.iter().filter(|s| s.cost_per_sample <= demo::align::MAX_MATCH_COST).collect();
     assert!(counted.len() >= 17, "{} of {} steps matched", counted.len(), segments.len());

@@ -1,13 +1,13 @@
-//! Facts about a recorded state, computed from geometry and the mechanisms' state: what
-//! success criteria, keyframes and (later) predicate checks are made of.
+//! Facts about a simulated state, computed from the scene's geometry and the mechanisms'
+//! state: what success criteria are made of. Ground truth, for grading only: the pipeline
+//! and its providers never see them.
 //!
 //! A fact is written `name arg ...`, e.g. `in_tube dipstick dipstick_tube`.
 
-use rapier3d::math::Vector;
 use scene::{PlaceKind, SceneSpec};
-
-use crate::geometry::vec3;
-use crate::sample::{Sample, from_pose7};
+use sim::geometry::vec3;
+use sim::math::Vector;
+use sim::sample::{Sample, from_pose7};
 
 /// Why a fact cannot be evaluated.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

@@ -7,16 +7,17 @@
 
 use demo::align::{align, boundary_error_s};
 use demo::archive::{unzip, zip};
-use demo::record::draft;
+use demo::read_demo;
 use demo::write::to_files;
-use demo::{Style, read_demo, record};
+use record::draft;
+use record::{Style, record};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_browser);
 
 #[wasm_bindgen_test]
 fn a_recorded_demo_round_trips_and_aligns() {
-    let task = sim::builtin_task("check-oil").unwrap();
+    let task = grading::builtin_task("check-oil").unwrap();
     let rec = record(&task, 1, &Style::human()).unwrap();
     let d = draft(&task, &rec, 1.0);
     let png = render::Image::filled(512, 384, [40, 40, 40, 255]).to_png().unwrap();
@@ -25,8 +26,9 @@ fn a_recorded_demo_round_trips_and_aligns() {
     assert!(!demo.meta.keyframes.is_empty());
     let files = to_files(&demo).unwrap();
     assert_eq!(read_demo(&unzip(&zip(&files).unwrap()).unwrap()).unwrap(), demo);
-    let execution = task.execute(&task.expert_steps().unwrap()).unwrap();
-    let segments = align(&demo, &task.scene, &execution, &dtw::Weights::default()).unwrap();
+    let execution = task.scenario.execute(&task.expert_steps().unwrap()).unwrap();
+    let segments =
+        align(&demo, &task.scenario.scene, &execution, &dtw::Weights::default()).unwrap();
     for (s, t) in segments.iter().zip(&demo.meta.source.steps) {
         assert!(boundary_error_s(&demo, s.demo, [t.start, t.end]) <= 1.5, "{s:?} vs {t:?}");
     }
