@@ -43,7 +43,7 @@ pub fn plan(path: &Path) -> Result<Vec<Step>, u8> {
         .steps
         .iter()
         .map(|s| Step {
-            action: s.action.to_string().to_ascii_lowercase(),
+            name: s.action.to_string().to_ascii_lowercase(),
             args: s.args.iter().map(|a| a.to_string().to_ascii_lowercase()).collect(),
         })
         .collect())

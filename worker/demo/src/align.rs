@@ -201,7 +201,7 @@ pub fn align(
 /// The object a step acts on: its first argument that the demo tracks and the scene has,
 /// with its scene index.
 fn step_object(step: &str, demo: &Demo, scene: &SceneSpec) -> Option<(String, usize)> {
-    let step = Step::parse(step)?;
+    let step = Step::parse_lowercase(step).ok()?;
     step.args.iter().find_map(|a| {
         let tracked = demo.meta.tracked_objects.iter().any(|t| t == a);
         scene.object_index(a).filter(|_| tracked).map(|i| (a.clone(), i))

@@ -83,7 +83,8 @@ pub struct Outcome {
 
 /// Executes `plan` in `task` and judges it; `found` and `trivial` come from the method.
 pub fn judge(task: &grading::Task, plan: &[String], found: bool, trivial: bool) -> Outcome {
-    let steps: Option<Vec<sim::Step>> = plan.iter().map(|s| sim::Step::parse(s)).collect();
+    let steps: Option<Vec<sim::Step>> =
+        plan.iter().map(|s| sim::Step::parse_lowercase(s).ok()).collect();
     let (aligned, failure, unmet) = match steps {
         None => (false, Some("a step is not `(action arg ...)`".to_string()), Vec::new()),
         Some(steps) if steps.is_empty() => (false, None, Vec::new()),

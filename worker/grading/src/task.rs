@@ -78,7 +78,7 @@ impl Task {
             .expert_plan
             .iter()
             .map(|s| {
-                Step::parse(s).ok_or_else(|| GradingError::Invalid {
+                Step::parse_lowercase(s).map_err(|_| GradingError::Invalid {
                     task: self.id().to_string(),
                     message: format!("expert plan step `{s}` is not `(action arg ...)`"),
                 })
@@ -117,10 +117,10 @@ impl Task {
             )));
         }
         for s in &steps {
-            if !self.scenario.has_action(&s.action) {
+            if !self.scenario.has_action(&s.name) {
                 return Err(invalid(format!(
                     "expert step `{s}` uses `{}`, which is not in the action library",
-                    s.action
+                    s.name
                 )));
             }
         }

@@ -76,7 +76,7 @@ fn reference_plan(task: &Task, mode: Mode) -> Vec<Step> {
     let t = planner::ground(&a.domain, a.problem.as_ref().unwrap()).unwrap();
     let r = search(&t, mode, Budget::default(), &mut Unlimited);
     let Outcome::Plan { ops, .. } = r.outcome else { panic!("{}: {:?}", task.id(), r.outcome) };
-    ops.iter().map(|&o| Step::parse(&t.op_name(o)).unwrap()).collect()
+    ops.iter().map(|&o| Step::parse_lowercase(&t.op_name(o)).unwrap()).collect()
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! sample, by name.
 
 use demo::Demo;
+use pddl::GroundAtom;
 use scene::SceneSpec;
 use serde::Serialize;
 
@@ -43,16 +44,20 @@ pub struct State {
 }
 
 impl State {
-    /// Whether the atom written `text` (`(on milk counter)` or `on milk counter`) holds.
+    /// Whether the atom written `text` (`(on milk counter)` or `on milk counter`, any case)
+    /// holds; text that is neither form holds nothing.
     pub fn holds(&self, text: &str) -> bool {
-        let inner = text.trim().trim_start_matches('(').trim_end_matches(')');
-        let mut words = inner.split_whitespace();
-        let Some(name) = words.next() else { return false };
-        let args: Vec<&str> = words.collect();
+        GroundAtom::parse(text)
+            .or_else(|_| GroundAtom::parse_bare(text))
+            .is_ok_and(|atom| self.holds_atom(&atom))
+    }
+
+    /// Whether `atom` holds (names compared in any case).
+    pub fn holds_atom(&self, atom: &GroundAtom) -> bool {
         self.atoms.iter().any(|a| {
-            a.predicate.name().eq_ignore_ascii_case(name)
-                && a.args.len() == args.len()
-                && a.args.iter().zip(&args).all(|(x, y)| x.eq_ignore_ascii_case(y))
+            a.predicate.name().eq_ignore_ascii_case(&atom.name)
+                && a.args.len() == atom.args.len()
+                && a.args.iter().zip(&atom.args).all(|(x, y)| x.eq_ignore_ascii_case(y))
         })
     }
 }

@@ -29,7 +29,7 @@ pub(crate) struct Occurrence {
 pub(crate) fn step_names(demo: &Demo) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for s in &demo.meta.source.steps {
-        let Some(step) = Step::parse(&s.step) else { continue };
+        let Ok(step) = Step::parse_lowercase(&s.step) else { continue };
         for a in step.args {
             if !names.contains(&a) {
                 names.push(a);
@@ -51,10 +51,10 @@ pub(crate) fn occurrences(demo: &Demo) -> Result<Vec<Occurrence>, InduceError> {
     }
     let mut out: Vec<Occurrence> = Vec::with_capacity(spans.len());
     for (k, s) in spans.iter().enumerate() {
-        let Some(step) = Step::parse(&s.step) else {
+        let Ok(step) = Step::parse_lowercase(&s.step) else {
             return Err(InduceError::BadStep { step: k + 1, text: s.step.clone() });
         };
-        for name in std::iter::once(&step.action).chain(&step.args) {
+        for name in std::iter::once(&step.name).chain(&step.args) {
             if !is_pddl_name(name) {
                 return Err(InduceError::BadName { step: k + 1, name: name.clone() });
             }
@@ -68,11 +68,11 @@ pub(crate) fn occurrences(demo: &Demo) -> Result<Vec<Occurrence>, InduceError> {
                 len,
             });
         }
-        if let Some(first) = out.iter().find(|o| o.action == step.action)
+        if let Some(first) = out.iter().find(|o| o.action == step.name)
             && first.args.len() != step.args.len()
         {
             return Err(InduceError::InconsistentArity {
-                action: step.action.clone(),
+                action: step.name.clone(),
                 first: first.args.len(),
                 step: k + 1,
                 other: step.args.len(),
@@ -81,7 +81,7 @@ pub(crate) fn occurrences(demo: &Demo) -> Result<Vec<Occurrence>, InduceError> {
         out.push(Occurrence {
             step: k,
             text: s.step.clone(),
-            action: step.action,
+            action: step.name,
             args: step.args,
             start: s.start,
             end: s.end,

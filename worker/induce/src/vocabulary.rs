@@ -89,8 +89,8 @@ impl<'a> Observer<'a> {
                 .source
                 .steps
                 .iter()
-                .filter_map(|s| sim::Step::parse(&s.step))
-                .map(|s| (s.action, s.args))
+                .filter_map(|s| sim::Step::parse_lowercase(&s.step).ok())
+                .map(|s| (s.name, s.args))
                 .collect();
             universe.split_by_roles(&steps);
         }

@@ -47,7 +47,7 @@ fn plan(domain: &str, problem: &str) -> Result<Vec<Step>, String> {
     match result.outcome {
         Outcome::Plan { ops, .. } => ops
             .iter()
-            .map(|&o| Step::parse(&task.op_name(o)).ok_or_else(|| task.op_name(o)))
+            .map(|&o| Step::parse_lowercase(&task.op_name(o)).map_err(|_| task.op_name(o)))
             .collect(),
         other => Err(format!("planner: {other:?}")),
     }

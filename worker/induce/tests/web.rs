@@ -34,7 +34,7 @@ fn check_oil_is_induced_planned_and_executed() {
         panic!("no plan");
     };
     let steps: Vec<sim::Step> =
-        ops.iter().map(|&o| sim::Step::parse(&t.op_name(o)).unwrap()).collect();
+        ops.iter().map(|&o| sim::Step::parse_lowercase(&t.op_name(o)).unwrap()).collect();
     assert_eq!(steps.len(), task.grading.spec.plan_length);
     let g = task.run(&steps).unwrap();
     assert!(g.execution.failure.is_none() && g.success.success, "{:?}", g.success);

@@ -16,6 +16,7 @@
 pub mod ast;
 pub mod check;
 pub mod diagnostic;
+pub mod ground_atom;
 pub mod lexer;
 pub mod parser;
 pub mod plan;
@@ -28,6 +29,7 @@ pub mod types;
 pub use ast::{Domain, Name, Problem};
 pub use check::{Texts, check_domain, check_plan, check_problem};
 pub use diagnostic::{Diagnostic, DiagnosticKind, FileRole, Location, Severity, has_errors};
+pub use ground_atom::{GroundAtom, GroundAtomError, Literal};
 pub use parser::{
     Definition, Parsed, PddlFile, parse_domain, parse_pddl, parse_pddl_all, parse_plan,
     parse_problem,

@@ -10,6 +10,7 @@ use std::collections::BTreeMap;
 
 use demo::Demo;
 use demo::format::{PoseRecord, Source, TrajectoryPoint};
+use pddl::{GroundAtom, Literal};
 use vlm::{BoxFuture, ToolSet};
 
 use crate::provider::{Context, Provider, ProviderError, Reply};
@@ -111,21 +112,15 @@ fn verdict(mismatches: &[String]) -> String {
     serde_json::json!({ "mismatches": mismatches }).to_string()
 }
 
-/// Whether `atom` (`(name arg ...)`, or `(not (name ...))`) uses the geometric vocabulary,
-/// and the positive atom.
-fn geometric(atom: &str) -> Option<(bool, String)> {
-    let t = atom.trim();
-    let (negated, inner) = match t.strip_prefix("(not ").and_then(|r| r.strip_suffix(')')) {
-        Some(inner) => (true, inner.trim().to_string()),
-        None => (false, t.to_string()),
-    };
-    let name = inner
-        .trim_start_matches('(')
-        .split_whitespace()
-        .next()?
-        .trim_end_matches(')')
-        .to_ascii_lowercase();
-    induce::Predicate::ALL.iter().any(|p| p.name() == name).then_some((negated, inner))
+/// The literal `text` (`(name arg ...)`, or `(not (name ...))`) if it is one and uses the
+/// geometric vocabulary.
+fn geometric(text: &str) -> Option<Literal> {
+    Literal::parse(text).ok().filter(|l| is_geometric(&l.atom))
+}
+
+/// Whether `atom`'s predicate is one of the geometric vocabulary's (in any case).
+fn is_geometric(atom: &GroundAtom) -> bool {
+    induce::Predicate::ALL.iter().any(|p| p.name().eq_ignore_ascii_case(&atom.name))
 }
 
 /// The execution's trajectory as a demo (same metadata, the execution's steps as the
@@ -205,7 +200,7 @@ impl BuiltinProvider {
                 if steps.is_empty() {
                     return Err(ProviderError::Unsupported("the built-in provider needs the demo's annotated action segments to name its steps".into()));
                 }
-                let plan: Vec<String> = steps.iter().map(|s| normalise(&s.step)).collect();
+                let plan: Vec<String> = steps.iter().map(|s| step_text(&s.step)).collect();
                 let why = if *chain_of_thought {
                     format!("The demonstration's {} annotated segments, in order:\n", plan.len())
                 } else {
@@ -222,27 +217,23 @@ impl BuiltinProvider {
                     self.demo_states(context.demo, context.scene).map_err(unsupported)?;
                 let exec_states =
                     self.execution_states(context.demo, scene, run).map_err(unsupported)?;
-                let value = |states: &[induce::State], f: &FrameRef, atom: &str| {
-                    states.get(sample_of(f)).map(|s| s.holds(atom))
+                let value = |states: &[induce::State], f: &FrameRef, atom: &GroundAtom| {
+                    states.get(sample_of(f)).map(|s| s.holds_atom(atom))
                 };
                 let mut mismatches = Vec::new();
                 for (atoms, when, k) in [(preconditions, "before", 0), (effects, "after", 1)] {
                     for atom in atoms {
-                        let Some((negated, positive)) = geometric(atom) else { continue };
+                        let Some(literal) = geometric(atom) else { continue };
                         let (d, e) = (
-                            value(&demo_states, &demo[k], &positive),
-                            value(&exec_states, &execution[k], &positive),
+                            value(&demo_states, &demo[k], &literal.atom),
+                            value(&exec_states, &execution[k], &literal.atom),
                         );
                         if let (Some(d), Some(e)) = (d, e)
                             && d != e
                         {
-                            let shown = if negated {
-                                format!("(not {positive})")
-                            } else {
-                                positive.clone()
-                            };
+                            let negated = !literal.positive;
                             mismatches.push(format!(
-                                "{shown} {when}: {} in the execution, {} in the demonstration",
+                                "{literal} {when}: {} in the execution, {} in the demonstration",
                                 e != negated,
                                 d != negated
                             ));
@@ -261,7 +252,7 @@ fn initial_state_mismatches(problem: &str, first: &induce::State) -> Vec<String>
     let stated = init_atoms(problem);
     let mut out = Vec::new();
     for a in &stated {
-        if geometric(a).is_some() && !first.holds(a) {
+        if is_geometric(a) && !first.holds_atom(a) {
             out.push(format!("{a} is stated in :init but does not hold in the first frame"));
         }
     }
@@ -269,25 +260,33 @@ fn initial_state_mismatches(problem: &str, first: &induce::State) -> Vec<String>
     for a in &first.atoms {
         let text = a.to_string();
         let known = a.args.iter().all(|x| objects.iter().any(|o| o.eq_ignore_ascii_case(x)));
-        if known && !stated.iter().any(|s| s.eq_ignore_ascii_case(&text)) {
+        if known && !stated.iter().any(|s| s.to_string().eq_ignore_ascii_case(&text)) {
             out.push(format!("{text} holds in the first frame but is missing from :init"));
         }
     }
     out
 }
 
-fn normalise(atom: &str) -> String {
-    atom.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase()
+/// A demonstrated or planned step as plans write it: `(action arg ...)`, lowercase. Text
+/// that is not a step is kept as written, lowercased, its whitespace collapsed.
+fn step_text(text: &str) -> String {
+    match GroundAtom::parse_lowercase(text) {
+        Ok(step) => step.to_string(),
+        Err(_) => text.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase(),
+    }
 }
 
-/// The ground atoms of a problem's `:init`, as `(name arg ...)`.
-fn init_atoms(problem: &str) -> Vec<String> {
+/// The ground atoms of a problem's `:init`, lowercased.
+fn init_atoms(problem: &str) -> Vec<GroundAtom> {
     let a = pddl::parse_problem(problem);
     a.value
         .init
         .iter()
         .filter_map(|f| match f {
-            pddl::ast::InitEntry::Atom(atom) => Some(normalise(&atom.to_string())),
+            pddl::ast::InitEntry::Atom(atom) => Some(GroundAtom {
+                name: atom.pred.to_string().to_ascii_lowercase(),
+                args: atom.args.iter().map(|t| t.to_string().to_ascii_lowercase()).collect(),
+            }),
             _ => None,
         })
         .collect()
@@ -302,10 +301,10 @@ fn problem_objects(problem: &str) -> Vec<String> {
 /// Demonstrated steps the plan leaves out (compared as multisets of grounded steps; the
 /// order may differ where the task allows it).
 fn plan_mismatches(plan: &[String], demo: &Demo) -> Vec<String> {
-    let mut remaining: Vec<String> = plan.iter().map(|s| normalise(s)).collect();
+    let mut remaining: Vec<String> = plan.iter().map(|s| step_text(s)).collect();
     let mut out = Vec::new();
     for s in &demo.meta.source.steps {
-        let step = normalise(&s.step);
+        let step = step_text(&s.step);
         match remaining.iter().position(|p| *p == step) {
             Some(k) => {
                 remaining.remove(k);

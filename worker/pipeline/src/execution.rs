@@ -4,7 +4,7 @@
 //! are the grading's, for evaluation, out of the pipeline's reach.)
 
 use serde::{Deserialize, Serialize};
-use sim::{Execution, Scenario, Step};
+use sim::{Execution, Refusal, Scenario, Step};
 
 /// What executing the plan showed.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -31,14 +31,11 @@ pub fn check(
 ) -> Result<(ExecutionReport, Execution), ExecutionError> {
     let mut steps = Vec::with_capacity(plan.len());
     for (k, s) in plan.iter().enumerate() {
-        match Step::parse(s) {
-            Some(step) => steps.push(step),
-            None => {
-                let failure = sim::Failure {
-                    step: k + 1,
-                    action: s.clone(),
-                    reason: "the step is not `(action arg ...)`".into(),
-                };
+        match Step::parse_lowercase(s) {
+            Ok(step) => steps.push(step),
+            Err(e) => {
+                let failure =
+                    sim::Failure { step: k + 1, action: s.clone(), reason: Refusal::NotAStep(e) };
                 let run = scenario.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
                 return Ok((report(plan, run.steps.clone(), Some(failure)), run));
             }

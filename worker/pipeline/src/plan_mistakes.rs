@@ -4,6 +4,7 @@
 //! provider's answer, as it applies one [`crate::mutation`] to each PDDL draft. A direct plan
 //! has no correction loop, so the mistake stays.
 
+use pddl::GroundAtom;
 use serde::{Deserialize, Serialize};
 
 use crate::mutation::seeded_index;
@@ -46,18 +47,16 @@ pub struct PlanMistake {
 }
 
 /// `(name a b)` as `name a b`.
-fn bare(step: &str) -> String {
-    step.trim().trim_start_matches('(').trim_end_matches(')').trim().to_string()
-}
-
-/// The words of a step: name, then arguments.
-fn words(step: &str) -> Vec<String> {
-    bare(step).split_whitespace().map(str::to_string).collect()
+fn bare(step: &GroundAtom) -> String {
+    step.words().collect::<Vec<_>>().join(" ")
 }
 
 /// `plan` with one mistake of kind `op` (its place chosen by `seed`), or `None` if `op`
-/// cannot apply (a plan too short, no two different adjacent steps, a single object).
+/// cannot apply (a plan too short, no two different adjacent steps, a single object, or a
+/// step that is not `(name arg ...)`: the direct-plan reader writes every step so).
 pub fn apply(op: PlanOperator, plan: &[String], seed: u64) -> Option<(Vec<String>, PlanMistake)> {
+    let steps: Vec<GroundAtom> =
+        plan.iter().map(|s| GroundAtom::parse(s)).collect::<Result<_, _>>().ok()?;
     let salt = op as u64 + 1;
     match op {
         PlanOperator::DropStep => {
@@ -66,14 +65,13 @@ pub fn apply(op: PlanOperator, plan: &[String], seed: u64) -> Option<(Vec<String
             }
             let k = seeded_index(seed, salt, plan.len());
             let mut out = plan.to_vec();
-            let gone = out.remove(k);
-            let description = format!("step {} `{}` left out", k + 1, bare(&gone));
+            out.remove(k);
+            let description = format!("step {} `{}` left out", k + 1, bare(&steps[k]));
             Some((out, PlanMistake { operator: op, description }))
         }
         PlanOperator::SwapSteps => {
-            let places: Vec<usize> = (0..plan.len().saturating_sub(1))
-                .filter(|&k| words(&plan[k]) != words(&plan[k + 1]))
-                .collect();
+            let places: Vec<usize> =
+                (0..plan.len().saturating_sub(1)).filter(|&k| steps[k] != steps[k + 1]).collect();
             if places.is_empty() {
                 return None;
             }
@@ -84,34 +82,37 @@ pub fn apply(op: PlanOperator, plan: &[String], seed: u64) -> Option<(Vec<String
                 "steps {} and {} swapped (`{}` now after `{}`)",
                 k + 1,
                 k + 2,
-                bare(&plan[k]),
-                bare(&plan[k + 1])
+                bare(&steps[k]),
+                bare(&steps[k + 1])
             );
             Some((out, PlanMistake { operator: op, description }))
         }
         PlanOperator::WrongObject => {
-            let mut objects: Vec<String> =
-                plan.iter().flat_map(|s| words(s).into_iter().skip(1)).collect();
+            let mut objects: Vec<String> = steps.iter().flat_map(|s| s.args.clone()).collect();
             objects.sort();
             objects.dedup();
             // (step, argument) places whose argument has another object to become.
-            let places: Vec<(usize, usize)> = plan
+            let places: Vec<(usize, usize)> = steps
                 .iter()
                 .enumerate()
-                .flat_map(|(k, s)| (1..words(s).len()).map(move |a| (k, a)))
+                .flat_map(|(k, s)| (0..s.args.len()).map(move |a| (k, a)))
                 .collect();
             if places.is_empty() || objects.len() < 2 {
                 return None;
             }
             let (k, a) = places[seeded_index(seed, salt, places.len())];
-            let mut w = words(&plan[k]);
-            let others: Vec<&String> = objects.iter().filter(|o| **o != w[a]).collect();
+            let mut step = steps[k].clone();
+            let others: Vec<&String> = objects.iter().filter(|o| **o != step.args[a]).collect();
             let new = others[seeded_index(seed, salt + 7, others.len())].clone();
-            let description =
-                format!("step {} `{}` has `{new}` in place of `{}`", k + 1, bare(&plan[k]), w[a]);
-            w[a] = new;
+            let description = format!(
+                "step {} `{}` has `{new}` in place of `{}`",
+                k + 1,
+                bare(&step),
+                step.args[a]
+            );
+            step.args[a] = new;
             let mut out = plan.to_vec();
-            out[k] = format!("({})", w.join(" "));
+            out[k] = step.to_string();
             Some((out, PlanMistake { operator: op, description }))
         }
     }

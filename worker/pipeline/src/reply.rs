@@ -198,25 +198,25 @@ pub fn first_json_object(text: &str) -> Option<serde_json::Value> {
     None
 }
 
-/// The steps in a direct-plan reply: every `(name arg ...)` whose name is an action.
+/// The steps in a direct-plan reply: every `(name arg ...)` whose name is an action,
+/// lowercased.
 pub fn parse_direct_plan(text: &str, actions: &[String]) -> Vec<String> {
     let mut out = Vec::new();
     let mut rest = text;
     while let Some(open) = rest.find('(') {
         let after = &rest[open + 1..];
         let Some(close) = after.find(')') else { break };
-        let inner = &after[..close];
-        if !inner.contains('(') {
-            let words: Vec<String> =
-                inner.split_whitespace().map(str::to_ascii_lowercase).collect();
-            if let Some(name) = words.first()
-                && actions.iter().any(|a| a.eq_ignore_ascii_case(name))
-            {
-                out.push(format!("({})", words.join(" ")));
+        // From this `(` to the first `)`: a step, or a `(` opening a list inside.
+        match pddl::GroundAtom::parse_lowercase(&rest[open..open + close + 2]) {
+            Err(pddl::GroundAtomError::Nested) => rest = after,
+            parsed => {
+                if let Ok(step) = parsed
+                    && actions.iter().any(|a| a.eq_ignore_ascii_case(&step.name))
+                {
+                    out.push(step.to_string());
+                }
+                rest = &after[close + 1..];
             }
-            rest = &after[close + 1..];
-        } else {
-            rest = after;
         }
     }
     out

@@ -84,7 +84,12 @@ fn repaired(f: &Fixture, r: &RunRecord) -> bool {
     if r.result.plan.is_empty() {
         return false;
     }
-    let Some(steps) = r.result.plan.iter().map(|s| sim::Step::parse(s)).collect::<Option<Vec<_>>>()
+    let Some(steps) = r
+        .result
+        .plan
+        .iter()
+        .map(|s| sim::Step::parse_lowercase(s).ok())
+        .collect::<Option<Vec<_>>>()
     else {
         return false;
     };

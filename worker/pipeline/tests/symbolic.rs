@@ -51,12 +51,15 @@ fn check(name: &str, variant_step: usize) -> Vec<String> {
     // Every listed precondition holds where its step runs.
     for (k, step) in sym.steps.iter().enumerate() {
         for pre in &step.preconditions {
-            let (atom, want) = match pre.strip_prefix("(not ").and_then(|r| r.strip_suffix(')')) {
-                Some(inner) => (inner, false),
-                None => (pre.as_str(), true),
-            };
-            let (value, _) = sym.value_at(atom, k).unwrap();
-            assert_eq!(value, want, "{name}: step {} `{}` needs {pre}", k + 1, step.step);
+            let literal = pddl::Literal::parse(pre).unwrap();
+            let (value, _) = sym.value_at(&literal.atom.to_string(), k).unwrap();
+            assert_eq!(
+                value,
+                literal.positive,
+                "{name}: step {} `{}` needs {pre}",
+                k + 1,
+                step.step
+            );
         }
     }
 

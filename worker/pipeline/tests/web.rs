@@ -18,7 +18,7 @@ fn an_offline_run_finds_the_task_and_replays() {
     let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
     assert!(record.result.stopped.is_none(), "{:?}", record.result);
     let steps: Vec<sim::Step> =
-        record.result.plan.iter().map(|s| sim::Step::parse(s).unwrap()).collect();
+        record.result.plan.iter().map(|s| sim::Step::parse_lowercase(s).unwrap()).collect();
     assert!(task.run(&steps).unwrap().success.success);
     let again = at_once(&input, &ReplayProvider::new(&record), &Config::default()).unwrap();
     assert_eq!(again.to_json(), record.to_json());

@@ -152,7 +152,7 @@ impl MotionFilter for Styled<'_> {
         } else if self.chance(s.pause_chance) {
             out.push(Motion::Wait(self.rng.range(s.pause_range_s[0], s.pause_range_s[1])));
         }
-        let holding_nothing = step.action == "move_to" || step.action == "grasp";
+        let holding_nothing = step.name == "move_to" || step.name == "grasp";
         let mut here = start;
         let n = motions.len();
         for k in 0..n {
@@ -174,7 +174,7 @@ impl MotionFilter for Styled<'_> {
             let mut target = target;
             let last_move = !motions[k + 1..].iter().any(|m| matches!(m, Motion::To(_)));
             // The pre-grasp of a move_to: come from a slightly different direction.
-            if step.action == "move_to" && last_move && s.approach_offset_m > 0.0 {
+            if step.name == "move_to" && last_move && s.approach_offset_m > 0.0 {
                 let approach = target.rotation * Vector::Z;
                 let side = self.perpendicular(approach);
                 target.translation +=

@@ -71,7 +71,8 @@ fn a_reordered_plan_still_finds_its_steps() {
     let mut plan: Vec<String> = expert[..split].to_vec();
     plan.extend_from_slice(&expert[cabinet..]);
     plan.extend_from_slice(&expert[split..cabinet]);
-    let steps: Vec<sim::Step> = plan.iter().map(|s| sim::Step::parse(s).unwrap()).collect();
+    let steps: Vec<sim::Step> =
+        plan.iter().map(|s| sim::Step::parse_lowercase(s).unwrap()).collect();
     let graded = task.run(&steps).unwrap();
     assert!(graded.execution.failure.is_none() && graded.success.success);
     let execution = graded.execution;

@@ -7,7 +7,7 @@ use rapier3d::math::Pose;
 use serde::{Deserialize, Serialize};
 
 use crate::motion::{Limits, Motion, Runner};
-use crate::refine::{Step, refine};
+use crate::refine::{Refusal, Step, refine};
 use crate::sample::Sample;
 use crate::world::{World, WorldError};
 
@@ -29,8 +29,8 @@ pub struct Failure {
     pub step: usize,
     /// The step as written.
     pub action: String,
-    /// Why it is physically impossible now.
-    pub reason: String,
+    /// Why it is physically impossible now (serialised as its message; see [`Refusal`]).
+    pub reason: Refusal,
 }
 
 impl std::fmt::Display for Failure {

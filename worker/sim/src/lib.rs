@@ -21,7 +21,7 @@ pub mod world;
 pub use execute::{Execution, Failure, MotionFilter, StepRecord, execute, execute_with};
 /// The rigid-motion types (rapier's glam math) the simulator's API uses.
 pub use rapier3d::math;
-pub use refine::Step;
+pub use refine::{Refusal, Step};
 pub use sample::{Sample, digest};
 pub use scenario::{Scenario, builtin_scenario, builtin_scenarios};
 pub use world::World;

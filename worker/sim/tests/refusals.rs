@@ -8,7 +8,7 @@ use sim::{Step, builtin_scenario};
 
 fn failure(task: &str, plan: &[&str]) -> String {
     let scenario = builtin_scenario(task).unwrap();
-    let steps: Vec<Step> = plan.iter().map(|s| Step::parse(s).unwrap()).collect();
+    let steps: Vec<Step> = plan.iter().map(|s| Step::parse_lowercase(s).unwrap()).collect();
     let ex = scenario.execute(&steps).unwrap();
     ex.failure.expect("the plan should fail").to_string()
 }
@@ -81,15 +81,20 @@ fn a_misaligned_dipstick_is_not_inserted() {
     let mut world = sim::World::new(&scenario.scene).unwrap();
     let plan: Vec<Step> = ["(move_to dipstick)", "(grasp dipstick)", "(pull_out dipstick)"]
         .iter()
-        .map(|s| Step::parse(s).unwrap())
+        .map(|s| Step::parse_lowercase(s).unwrap())
         .collect();
     let ex = sim::execute(&mut world, &plan).unwrap();
     assert!(ex.failure.is_none());
     let tcp = world.tcp().translation;
     let mut runner = Runner::new(&mut world, Limits::default());
     runner.run(&Motion::Arc { point: tcp, axis: Vector::X, angle_rad: 1.2 }).unwrap();
-    let why = sim::refine::refine(&world, &Step::parse("(insert dipstick dipstick_tube)").unwrap())
-        .unwrap_err();
+    let step = Step::parse_lowercase("(insert dipstick dipstick_tube)").unwrap();
+    let why = sim::refine::refine(&world, &step).unwrap_err();
+    assert!(
+        matches!(why, sim::Refusal::Misaligned { off_rad, .. } if off_rad > 1.1 && off_rad < 1.3),
+        "{why:?}"
+    );
+    let why = why.to_string();
     assert!(
         why.starts_with("`dipstick` is not aligned with `dipstick_tube`: it is held 69° off"),
         "{why}"
