@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use demo::Demo;
+use demo::format::SourceRecord;
+use demo::{Demo, DemoFile};
 use record::Style;
 
 use crate::check::plural;
@@ -68,11 +69,11 @@ fn record(task_id: &str, seed: u64, out: &Path, fps: f64, style_name: &str) -> u
         Ok(t) => t,
         Err(code) => return code,
     };
-    let demo = match record_demo(&task, seed, style_name, fps) {
+    let file = match record_demo(&task, seed, style_name, fps) {
         Ok(d) => d,
         Err(code) => return code,
     };
-    let files = match demo::write::to_files(&demo) {
+    let files = match demo::write::to_files(&file.demo, &file.annotations) {
         Ok(f) => f,
         Err(e) => {
             errln!("error: {e}");
@@ -84,18 +85,18 @@ fn record(task_id: &str, seed: u64, out: &Path, fps: f64, style_name: &str) -> u
         return exit::INPUT_IO;
     }
     outln!("recorded `{}` (seed {seed}, style {style_name}) to {}", task.id(), out.display());
-    summary(&demo);
+    summary(&file);
     exit::OK
 }
 
-/// Records `task`'s expert in style `style_name` and renders its frames at `fps`, or
-/// returns the exit code after saying what went wrong.
+/// Records `task`'s expert in style `style_name` and renders its frames at `fps` (the demo
+/// and its annotations), or returns the exit code after saying what went wrong.
 pub fn record_demo(
     task: &grading::Task,
     seed: u64,
     style_name: &str,
     fps: f64,
-) -> Result<Demo, u8> {
+) -> Result<DemoFile, u8> {
     let Some(style) = Style::named(style_name) else {
         errln!("error: no style `{style_name}` (styles: human, exact)");
         return Err(exit::USAGE);
@@ -122,10 +123,11 @@ pub fn record_demo(
 }
 
 fn check(path: &Path, json: bool) -> u8 {
-    let demo = match sim_inputs::demo(path) {
+    let file = match sim_inputs::demo(path) {
         Ok(d) => d,
         Err(code) => return code,
     };
+    let demo = &file.demo;
     if json {
         let m = &demo.meta;
         let out = serde_json::json!({
@@ -138,16 +140,16 @@ fn check(path: &Path, json: bool) -> u8 {
             "articulations": m.articulations,
             "rate_hz": m.rate_hz,
             "samples": demo.trajectory.len(),
-            "duration_s": duration_s(&demo),
+            "duration_s": duration_s(demo),
             "frames": demo.frames.len(),
             "keyframes": m.keyframes,
-            "source": m.source,
+            "source": SourceRecord::new(&m.source, &file.annotations),
         });
         outln!("{}", serde_json::to_string_pretty(&out).unwrap_or_default());
         return exit::OK;
     }
     outln!("{}: a valid demo ({} version {})", path.display(), demo.meta.format, demo.meta.version);
-    summary(&demo);
+    summary(&file);
     exit::OK
 }
 
@@ -158,7 +160,8 @@ fn duration_s(demo: &Demo) -> f64 {
     }
 }
 
-fn summary(demo: &Demo) {
+fn summary(file: &DemoFile) {
+    let demo = &file.demo;
     let m = &demo.meta;
     let task = m.task.id.as_deref().unwrap_or("(not a built-in task)");
     outln!("  task: {task}; actions: {}", m.task.actions.join(", "));
@@ -177,9 +180,10 @@ fn summary(demo: &Demo) {
     for k in &m.keyframes {
         outln!("    sample {:>5} ({:>6.2} s): {}", k.sample, k.t_s, k.reason);
     }
-    if !m.source.steps.is_empty() {
-        outln!("  annotated steps: {}", m.source.steps.len());
-        for s in &m.source.steps {
+    let steps = &file.annotations.steps;
+    if !steps.is_empty() {
+        outln!("  annotated steps: {}", steps.len());
+        for s in steps {
             outln!("    samples {:>5}..{:<5} {}", s.start, s.end, s.step);
         }
     }

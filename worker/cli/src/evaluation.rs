@@ -63,9 +63,9 @@ struct TrialRow {
     seconds: f64,
 }
 
-/// A demo of `task` with seed `seed`: frames rendered for model providers, a 1x1
-/// placeholder per frame for the built-in one (it reads data, not images).
-fn demo_for(task: &grading::Task, seed: u64, render: bool) -> Result<demo::Demo, String> {
+/// A demo of `task` with seed `seed` (and its annotations): frames rendered for model
+/// providers, a 1x1 placeholder per frame for the built-in one (it reads data, not images).
+fn demo_for(task: &grading::Task, seed: u64, render: bool) -> Result<demo::DemoFile, String> {
     if render {
         return crate::demos::record_demo(task, seed, "human", 5.0)
             .map_err(|code| format!("recording failed (exit {code})"));
@@ -141,7 +141,7 @@ pub fn run(args: &EvalArgs) -> u8 {
                     let next = queue.lock().ok().and_then(|mut q| q.next());
                     let Some((t, k)) = next else { break };
                     let task = &tasks[t];
-                    let demo = match demo_for(task, k as u64, render) {
+                    let file = match demo_for(task, k as u64, render) {
                         Ok(d) => d,
                         Err(e) => {
                             if let Ok(mut errs) = errors.lock() {
@@ -155,7 +155,7 @@ pub fn run(args: &EvalArgs) -> u8 {
                         args.base_url.as_deref(),
                         k as u64,
                     ) {
-                        Ok(p) => p,
+                        Ok(p) => p.with_annotations(&file.annotations),
                         Err((_, e)) => {
                             if let Ok(mut errs) = errors.lock() {
                                 errs.push(e);
@@ -163,8 +163,8 @@ pub fn run(args: &EvalArgs) -> u8 {
                             break;
                         }
                     };
-                    let input = Input::new(&demo, Some(&task.scenario));
-                    let frames = DemoFrames(&demo);
+                    let input = Input::new(&file.demo, Some(&task.scenario));
+                    let frames = DemoFrames(&file.demo);
                     for &m in &methods {
                         let t0 = Instant::now();
                         let result = runtime.block_on(trial(

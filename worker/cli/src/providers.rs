@@ -12,28 +12,46 @@ use vlm_http::{DEFAULT_BASE_URL, HttpClient, HttpConfig, PROXY_TOKEN_ENV};
 
 use crate::exit;
 
+/// The provider `--provider` names, ready but for the demo: the built-in providers learn from
+/// the demo's annotations, which they are given explicitly once the demo is read.
+pub enum Chosen {
+    /// `builtin`.
+    Builtin,
+    /// `builtin-mistakes`, with its seed.
+    Mistakes(u64),
+    /// Any other provider (it does not read annotations).
+    Ready(Box<dyn Provider>),
+}
+
+impl Chosen {
+    /// The provider, for a demo with `annotations`.
+    pub fn with_annotations(self, annotations: &demo::Annotations) -> Box<dyn Provider> {
+        match self {
+            Chosen::Builtin => Box::new(BuiltinProvider::new(annotations.clone())),
+            // Simulated VLM-typical mistakes, seeded; labelled as simulated in every output.
+            Chosen::Mistakes(seed) => Box::new(MistakesProvider::new(seed, annotations.clone())),
+            Chosen::Ready(p) => p,
+        }
+    }
+}
+
 /// The provider `spec` names.
-pub fn provider(
-    spec: &str,
-    base_url: Option<&str>,
-    seed: u64,
-) -> Result<Box<dyn Provider>, (u8, String)> {
+pub fn provider(spec: &str, base_url: Option<&str>, seed: u64) -> Result<Chosen, (u8, String)> {
     if spec == "builtin" {
-        return Ok(Box::new(BuiltinProvider::new()));
+        return Ok(Chosen::Builtin);
     }
     if spec == "builtin-mistakes" {
-        // Simulated VLM-typical mistakes, seeded; labelled as simulated in every output.
-        return Ok(Box::new(MistakesProvider::new(seed)));
+        return Ok(Chosen::Mistakes(seed));
     }
     if let Some(path) = spec.strip_prefix("replay:") {
         let text = std::fs::read_to_string(path)
             .map_err(|e| (exit::INPUT_IO, format!("cannot read `{path}`: {e}")))?;
         let record: RunRecord = serde_json::from_str(&text)
             .map_err(|e| (exit::INPUT_ERRORS, format!("`{path}` is not a run record: {e}")))?;
-        return Ok(Box::new(ReplayProvider::new(&record)));
+        return Ok(Chosen::Ready(Box::new(ReplayProvider::new(&record))));
     }
     if let Some(path) = spec.strip_prefix("scripted:") {
-        return scripted(Path::new(path)).map(|p| Box::new(p) as Box<dyn Provider>);
+        return scripted(Path::new(path)).map(|p| Chosen::Ready(Box::new(p)));
     }
     if !spec.contains('/') && base_url.is_none() {
         return Err((
@@ -50,12 +68,13 @@ pub fn provider(
         ..HttpConfig::default()
     };
     let client = HttpClient::new(config).map_err(|e| (exit::USAGE, e.to_string()))?;
-    Ok(Box::new(VlmProvider::new(client, spec, format!("{spec} via {base}"))))
+    Ok(Chosen::Ready(Box::new(VlmProvider::new(client, spec, format!("{spec} via {base}")))))
 }
 
-/// Whether `provider` can work with `demo`: the built-in one learns from annotated segments.
-pub fn check_demo(spec: &str, demo: &demo::Demo) -> Result<(), (u8, String)> {
-    if spec.starts_with("builtin") && demo.meta.source.steps.is_empty() {
+/// Whether `provider` can work with a demo with `annotations`: the built-in one learns from
+/// annotated segments.
+pub fn check_demo(spec: &str, annotations: &demo::Annotations) -> Result<(), (u8, String)> {
+    if spec.starts_with("builtin") && annotations.is_empty() {
         return Err((
             exit::USAGE,
             "the built-in provider learns from the demo's annotated action segments (`source.steps`), which this demo does not have: annotate it, or use a VLM provider".into(),

@@ -87,7 +87,7 @@ pub fn run(source: &str, frame: usize, out: &Path) -> u8 {
         }
     } else {
         let demo = match sim_inputs::demo(as_path) {
-            Ok(d) => d,
+            Ok(d) => d.demo,
             Err(code) => return code,
         };
         let Some(f) = demo.frames.get(frame) else {

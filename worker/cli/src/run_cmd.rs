@@ -148,7 +148,7 @@ pub fn run(args: RunArgs) -> u8 {
         errln!("error: {}", pipeline::builtin::NL2PLAN_DECLINED);
         return exit::USAGE;
     }
-    let provider: Box<dyn Provider> =
+    let chosen =
         match crate::providers::provider(&args.provider, args.base_url.as_deref(), args.seed) {
             Ok(p) => p,
             Err((code, message)) => {
@@ -156,10 +156,10 @@ pub fn run(args: RunArgs) -> u8 {
                 return code;
             }
         };
-    // The demo, and the simulated task to execute plans in.
+    // The demo (its annotations apart), and the simulated task to execute plans in.
     let from_task = grading::builtin_task(&args.source).is_ok();
     let mut rendered = true;
-    let (demo, task) = if from_task {
+    let (file, task) = if from_task {
         let task = match sim_inputs::task(&args.source) {
             Ok(t) => t,
             Err(code) => return code,
@@ -188,12 +188,13 @@ pub fn run(args: RunArgs) -> u8 {
             Err(code) => return code,
         }
     } else {
-        let demo = match sim_inputs::demo(Path::new(&args.source)) {
+        let file = match sim_inputs::demo(Path::new(&args.source)) {
             Ok(d) => d,
             Err(code) => return code,
         };
-        let task = demo.meta.task.id.as_deref().and_then(|id| grading::builtin_task(id).ok());
-        (demo, task)
+        let id = file.demo.meta.task.id.as_deref();
+        let task = id.and_then(|id| grading::builtin_task(id).ok());
+        (file, task)
     };
     let start_from = match &args.start_from {
         Some(paths) if paths.len() == 2 => match (read(&paths[0]), read(&paths[1])) {
@@ -202,10 +203,13 @@ pub fn run(args: RunArgs) -> u8 {
         },
         _ => None,
     };
-    if let Err((code, message)) = crate::providers::check_demo(&args.provider, &demo) {
+    if let Err((code, message)) = crate::providers::check_demo(&args.provider, &file.annotations) {
         errln!("error: {message}");
         return code;
     }
+    // The built-in providers learn from the annotations; the pipeline sees the demo alone.
+    let provider: Box<dyn Provider> = chosen.with_annotations(&file.annotations);
+    let demo = &file.demo;
     let renderer = match task.as_ref() {
         Some(t)
             if !args.provider.starts_with("builtin") && !args.provider.starts_with("replay:") =>
@@ -217,10 +221,10 @@ pub fn run(args: RunArgs) -> u8 {
         }
         _ => None,
     };
-    let frames = CliFrames { demo: &demo, renderer };
-    let task_text = TaskText::of_demo(&demo);
+    let frames = CliFrames { demo, renderer };
+    let task_text = TaskText::of_demo(demo);
     let scenario = task.as_ref().map(|t| &t.scenario);
-    let input = Input { task: task_text, demo: &demo, scenario, start_from };
+    let input = Input { task: task_text, demo, scenario, start_from };
     let config = Config { method, rounds_per_check: args.rounds, concurrency: args.concurrency };
     let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
         Ok(r) => r,
@@ -246,7 +250,7 @@ pub fn run(args: RunArgs) -> u8 {
         &CancelToken::new(),
         &mut sink,
     ));
-    if let Err(e) = write_outputs(&args.out, &record, (from_task && rendered).then_some(&demo)) {
+    if let Err(e) = write_outputs(&args.out, &record, (from_task && rendered).then_some(&file)) {
         errln!("error: {e}");
         return exit::INPUT_IO;
     }
@@ -276,7 +280,7 @@ pub fn run(args: RunArgs) -> u8 {
 fn write_outputs(
     dir: &Path,
     record: &pipeline::RunRecord,
-    demo: Option<&demo::Demo>,
+    demo: Option<&demo::DemoFile>,
 ) -> Result<(), String> {
     let w = |name: &str, text: &str| {
         let p = dir.join(name);
@@ -296,7 +300,7 @@ fn write_outputs(
     w("plan", &plan)?;
     w("run.json", &record.to_json())?;
     if let Some(d) = demo {
-        let files = demo::write::to_files(d).map_err(|e| e.to_string())?;
+        let files = demo::write::to_files(&d.demo, &d.annotations).map_err(|e| e.to_string())?;
         sim_inputs::write_demo(&dir.join("demo"), &files)?;
     }
     Ok(())

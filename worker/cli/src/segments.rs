@@ -12,7 +12,7 @@ use crate::sim_inputs;
 
 /// `pddl-art match`.
 pub fn run(demo_path: &Path, task_id: &str, plan_path: &Path, json: bool) -> u8 {
-    let demo = match sim_inputs::demo(demo_path) {
+    let demo::DemoFile { demo, annotations } = match sim_inputs::demo(demo_path) {
         Ok(d) => d,
         Err(code) => return code,
     };
@@ -40,7 +40,7 @@ pub fn run(demo_path: &Path, task_id: &str, plan_path: &Path, json: bool) -> u8 
         .iter()
         .enumerate()
         .map(|(k, s)| {
-            demo.meta.source.steps.get(k).filter(|t| t.step == s.step).map(|t| [t.start, t.end])
+            annotations.steps.get(k).filter(|t| t.step == s.step).map(|t| [t.start, t.end])
         })
         .collect();
     if json {

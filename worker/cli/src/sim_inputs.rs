@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use demo::{Demo, Files};
+use demo::{DemoFile, Files};
 use grading::Task;
 use sim::Step;
 
@@ -117,9 +117,9 @@ fn demo_files_io(path: &Path) -> Result<Result<Files, String>, String> {
     Ok(Ok(files))
 }
 
-/// Reads and validates a demo, or prints every defect (file and JSON path) and returns the
-/// exit code.
-pub fn demo(path: &Path) -> Result<Demo, u8> {
+/// Reads and validates a demo (with its annotations, apart), or prints every defect (file and
+/// JSON path) and returns the exit code.
+pub fn demo(path: &Path) -> Result<DemoFile, u8> {
     let files = demo_files(path).map_err(|e| match e {
         FilesError::Io(e) => {
             errln!("error: {e}");

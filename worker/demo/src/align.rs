@@ -170,7 +170,11 @@ pub fn align(
                     demo.trajectory.get(tail.end).and_then(|p| p.objects.get(name)),
                 );
                 let exec_pose = |i: usize| {
-                    execution.samples.get(i).and_then(|s| s.objects.get(*index)).map(pose_record)
+                    execution
+                        .samples
+                        .get(i)
+                        .and_then(|s| s.objects.get(*index))
+                        .map(PoseRecord::from_pose7)
                 };
                 let exec_moved = moved(exec_pose(start).as_ref(), exec_pose(end).as_ref());
                 demo_moved == exec_moved
@@ -219,14 +223,6 @@ fn moved(from: Option<&PoseRecord>, to: Option<&PoseRecord>) -> bool {
             d.sqrt() > MOVED_M
         }
         _ => false,
-    }
-}
-
-/// A simulator pose as a demo pose record.
-fn pose_record(p: &sim::sample::Pose7) -> PoseRecord {
-    PoseRecord {
-        xyz_m: [p[0], p[1], p[2]].map(f64::from),
-        xyzw: [p[3], p[4], p[5], p[6]].map(f64::from),
     }
 }
 

@@ -46,6 +46,16 @@ pub struct PoseRecord {
 }
 
 impl PoseRecord {
+    /// A simulator pose (`x y z qx qy qz qw`) as a record: each component widened exactly to
+    /// f64, the quaternion not renormalised.
+    #[must_use]
+    pub fn from_pose7(p: &sim::sample::Pose7) -> PoseRecord {
+        PoseRecord {
+            xyz_m: [p[0], p[1], p[2]].map(f64::from),
+            xyzw: [p[3], p[4], p[5], p[6]].map(f64::from),
+        }
+    }
+
     /// The pose in the engine's f32 (each component rounded to the nearest f32; the
     /// quaternion is not renormalised).
     #[must_use]
@@ -165,8 +175,8 @@ pub struct FramesInfo {
     pub count: usize,
 }
 
-/// A step of the plan that produced a simulated demo, with its sample range (ground truth
-/// for matching).
+/// An annotated step: a step of the plan that produced a simulated demo, with its sample
+/// range (ground truth for matching and the built-in provider's learning data).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct StepSpan {
     /// The step, `(action arg ...)`.
@@ -178,26 +188,75 @@ pub struct StepSpan {
 }
 
 /// Where a demo came from.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+///
+/// In the file, `source` also holds the annotated steps (`source.steps`); in memory they are
+/// apart from the demo, in [`crate::Annotations`] (grading data), and [`SourceRecord`] is the
+/// file's form of both.
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Source {
     /// `simulated` (recorded by pddl-art) or anything else (`robot`, `teleoperation`).
     pub kind: String,
     /// The program that wrote it.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub generator: Option<String>,
     /// The style's seed (simulated demos).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
     /// The style's name (simulated demos).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub style: Option<String>,
-    /// The expert plan's steps and their sample ranges (simulated demos).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub steps: Vec<StepSpan>,
 }
 
-/// `demo.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub use self::file::Source as SourceRecord;
+
+/// The file's form of `source`, apart because serde's messages (which a defect quotes) name the
+/// type: `expected struct Source`.
+mod file {
+    use serde::{Deserialize, Serialize};
+
+    use super::StepSpan;
+    use crate::annotations::Annotations;
+
+    /// `source` as `demo.json` holds it: where the demo came from ([`super::Source`]) and,
+    /// last, the annotated steps ([`Annotations`]).
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Source {
+        /// [`super::Source::kind`].
+        pub kind: String,
+        /// [`super::Source::generator`].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub generator: Option<String>,
+        /// [`super::Source::seed`].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub seed: Option<u64>,
+        /// [`super::Source::style`].
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        pub style: Option<String>,
+        /// The annotated steps and their sample ranges ([`Annotations::steps`]).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        pub steps: Vec<StepSpan>,
+    }
+
+    impl Source {
+        /// The file form of `source` with the steps of `annotations`.
+        pub fn new(source: &super::Source, annotations: &Annotations) -> Source {
+            Source {
+                kind: source.kind.clone(),
+                generator: source.generator.clone(),
+                seed: source.seed,
+                style: source.style.clone(),
+                steps: annotations.steps.clone(),
+            }
+        }
+
+        /// The source and the annotations it holds.
+        pub fn split(self) -> (super::Source, Annotations) {
+            let Source { kind, generator, seed, style, steps } = self;
+            (super::Source { kind, generator, seed, style }, Annotations { steps })
+        }
+    }
+}
+
+/// `demo.json`, in memory (the file's form is written by [`crate::write`] and read by
+/// [`crate::read`]; its `source.steps` are the [`crate::Annotations`], kept apart).
+#[derive(Clone, Debug, PartialEq)]
 pub struct Meta {
     /// Always [`FORMAT`].
     pub format: String,
@@ -209,7 +268,6 @@ pub struct Meta {
     /// without the gripper).
     pub tracked_objects: Vec<String>,
     /// Every articulation (door) whose angle the trajectory carries.
-    #[serde(default)]
     pub articulations: Vec<String>,
     /// The units.
     pub units: Units,
@@ -222,10 +280,8 @@ pub struct Meta {
     /// The frames.
     pub frames: FramesInfo,
     /// Keyframes (computed when the demo is read if absent).
-    #[serde(default)]
     pub keyframes: Vec<Keyframe>,
     /// Where it came from.
-    #[serde(default)]
     pub source: Source,
 }
 
@@ -259,7 +315,8 @@ pub struct Frame {
     pub png: Vec<u8>,
 }
 
-/// A whole demonstration, validated.
+/// A whole demonstration, validated: what the pipeline's checks and providers see (without
+/// its annotations, [`crate::Annotations`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Demo {
     /// `demo.json`.

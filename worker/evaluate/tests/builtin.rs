@@ -19,9 +19,11 @@ fn block_on<F: Future>(future: F) -> F::Output {
 fn the_builtin_provider_does_every_task() {
     let mut report = Vec::new();
     for task in grading::builtin_tasks().unwrap() {
-        let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
+        let demo::DemoFile { demo, annotations } =
+            record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
         let input = Input::new(&demo, Some(&task.scenario));
-        let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
+        let provider = BuiltinProvider::new(annotations);
+        let record = at_once(&input, &provider, &Config::default()).unwrap();
         let id = task.id();
         assert!(record.result.stopped.is_none(), "{id}: {:?}", record.result.stopped);
         let outcome = judge(&task, &record.result.plan, true, false);
@@ -57,14 +59,15 @@ fn the_builtin_provider_does_every_task() {
 #[test]
 fn the_mistakes_mode_makes_direct_plans_wrong_and_says_so() {
     let task = grading::builtin_task("oil-cap").unwrap();
-    let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
+    let demo::DemoFile { demo, annotations } =
+        record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&demo, Some(&task.scenario));
-    let right =
-        block_on(trial(EvalMethod::VlmPlan, &task, &input, &BuiltinProvider::new(), &NoFrames, 1));
+    let builtin = BuiltinProvider::new(annotations.clone());
+    let right = block_on(trial(EvalMethod::VlmPlan, &task, &input, &builtin, &NoFrames, 1));
     assert!(right.outcome.aligned);
     let mut failed = 0;
     for seed in 0..8 {
-        let provider = pipeline::MistakesProvider::new(seed);
+        let provider = pipeline::MistakesProvider::new(seed, annotations.clone());
         let t = block_on(trial(EvalMethod::VlmPlan, &task, &input, &provider, &NoFrames, 1));
         assert_ne!(t.outcome.plan, right.outcome.plan, "seed {seed}");
         let Some(Event::Asked { reply: Ok(reply), .. }) = t.events.first() else { panic!() };
@@ -78,9 +81,10 @@ fn the_mistakes_mode_makes_direct_plans_wrong_and_says_so() {
 #[test]
 fn the_builtin_provider_declines_nl2plan_and_the_trial_is_not_scored() {
     let task = grading::builtin_task("check-oil").unwrap();
-    let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
+    let demo::DemoFile { demo, annotations } =
+        record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&demo, Some(&task.scenario));
-    let provider = BuiltinProvider::new();
+    let provider = BuiltinProvider::new(annotations);
     let t = block_on(trial(
         EvalMethod::Pddl(pipeline::Method::Nl2Plan),
         &task,

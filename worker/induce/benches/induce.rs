@@ -18,7 +18,7 @@ mod native {
     use record::draft;
     use record::{Style, record};
 
-    fn longest_demo() -> demo::Demo {
+    fn longest_demo() -> demo::DemoFile {
         let task = grading::builtin_task("cooking-prep-2").unwrap();
         let rec = record(&task, 0, &Style::human()).unwrap();
         let d = draft(&task, &rec, 1.0);
@@ -27,13 +27,13 @@ mod native {
     }
 
     fn bench(c: &mut Criterion) {
-        let demo = longest_demo();
+        let demo::DemoFile { demo, annotations } = longest_demo();
         let scene = induce::scene_of(&demo);
         c.bench_function("induce cooking-prep-2", |b| {
-            b.iter(|| induce::induce(&demo, scene.as_ref()).unwrap())
+            b.iter(|| induce::induce(&demo, &annotations, scene.as_ref()).unwrap())
         });
         c.bench_function("states cooking-prep-2 (every sample)", |b| {
-            b.iter(|| induce::states(&demo, scene.as_ref()).unwrap())
+            b.iter(|| induce::states(&demo, &annotations, scene.as_ref()).unwrap())
         });
     }
 

@@ -37,7 +37,7 @@ mod tracker;
 mod types;
 pub mod vocabulary;
 
-use demo::Demo;
+use demo::{Annotations, Demo};
 use scene::SceneSpec;
 
 pub use entity::MAX_OBJECTS;
@@ -58,12 +58,17 @@ pub fn scene_of(demo: &Demo) -> Option<SceneSpec> {
     demo.meta.task.scene.as_deref().and_then(|name| sim::scenario::builtin_scene(name).ok())
 }
 
-/// Induces a PDDL domain and problem from `demo`'s annotated action segments, with the
-/// static places of `scene` (normally [`scene_of`] the demo) when given.
-pub fn induce(demo: &Demo, scene: Option<&SceneSpec>) -> Result<Induced, InduceError> {
-    let occurrences = occurrences(demo)?;
-    let names = step_names(demo);
-    let observer = Observer::new(demo, scene, &names)?;
+/// Induces a PDDL domain and problem from `demo` and its annotated action segments
+/// (`annotations`, grading data the caller hands over explicitly), with the static places of
+/// `scene` (normally [`scene_of`] the demo) when given.
+pub fn induce(
+    demo: &Demo,
+    annotations: &Annotations,
+    scene: Option<&SceneSpec>,
+) -> Result<Induced, InduceError> {
+    let occurrences = occurrences(demo, annotations)?;
+    let names = step_names(annotations);
+    let observer = Observer::new(demo, annotations, scene, &names)?;
     let universe = &observer.universe;
     let n = universe.len();
     let mut args = Vec::with_capacity(occurrences.len());
@@ -125,8 +130,8 @@ mod tests {
 
     #[test]
     fn a_synthetic_stacking_demo_becomes_a_solvable_model() {
-        let demo = stacking();
-        let induced = induce(&demo, None).unwrap();
+        let f = stacking();
+        let induced = induce(&f.demo, &f.annotations, None).unwrap();
         let place = induced.actions.iter().find(|a| a.name == "place").unwrap();
         // Without a scene, the roles tell the cube from the plate.
         assert_eq!(place.parameters, ["?i1 - item1", "?i2 - item2"]);
@@ -153,10 +158,10 @@ mod tests {
 
     #[test]
     fn actions_without_arguments_and_unknown_places_are_fine() {
-        let mut demo = stacking();
-        demo.meta.source.steps[0].step = "(wave)".into();
-        demo.meta.source.steps[2].step = "(place cube shelf)".into();
-        let induced = induce(&demo, None).unwrap();
+        let mut f = stacking();
+        f.annotations.steps[0].step = "(wave)".into();
+        f.annotations.steps[2].step = "(place cube shelf)".into();
+        let induced = induce(&f.demo, &f.annotations, None).unwrap();
         assert!(induced.objects.iter().any(|o| o.name == "shelf" && o.ty == "place"));
         let a = pddl::analyze(pddl::Input {
             domain: &induced.domain,

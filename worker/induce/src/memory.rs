@@ -209,7 +209,7 @@ mod tests {
         }
         let d =
             demo(t, &[("(move_to cube)", 0, 9), ("(grasp cube)", 9, 14), ("(shake cube)", 14, 29)]);
-        let induced = crate::induce(&d, None).unwrap();
+        let induced = crate::induce(&d.demo, &d.annotations, None).unwrap();
         assert!(induced.goal.contains(&"(done_shake cube)".to_string()), "{:?}", induced.goal);
         let shake = induced.memory.iter().find(|m| m.atom == "(done_shake cube)").unwrap();
         assert!(shake.in_goal && shake.steps == [3]);

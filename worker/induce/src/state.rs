@@ -1,7 +1,7 @@
 //! Symbolic states of a demonstration: the geometric atoms that hold at each trajectory
 //! sample, by name.
 
-use demo::Demo;
+use demo::{Annotations, Demo};
 use pddl::GroundAtom;
 use scene::SceneSpec;
 use serde::Serialize;
@@ -80,11 +80,16 @@ pub(crate) fn atoms_of(universe: &Universe, facts: &FactSet) -> Vec<Atom> {
 }
 
 /// The geometric atoms that hold at every sample of `demo`'s trajectory, over its task
-/// objects and the places its annotated steps name (the scene's static places are known
-/// when `scene` is given; without one, objects are related to each other instead).
-pub fn states(demo: &Demo, scene: Option<&SceneSpec>) -> Result<Vec<State>, InduceError> {
-    let names = step_names(demo);
-    let observer = Observer::new(demo, scene, &names)?;
+/// objects and the places its annotated steps (`annotations`) name (the scene's static places
+/// are known when `scene` is given; without one, objects are related to each other instead,
+/// and typed by the roles they play in the steps).
+pub fn states(
+    demo: &Demo,
+    annotations: &Annotations,
+    scene: Option<&SceneSpec>,
+) -> Result<Vec<State>, InduceError> {
+    let names = step_names(annotations);
+    let observer = Observer::new(demo, annotations, scene, &names)?;
     Ok((0..observer.len())
         .map(|k| State {
             sample: k,

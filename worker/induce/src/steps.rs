@@ -1,7 +1,8 @@
-//! The demonstration's action-segment annotations (`source.steps`): each step's action, its
-//! arguments and its sample range, validated.
+//! The demonstration's action-segment annotations (`source.steps` in demo.json, given apart
+//! from the demo as [`Annotations`]): each step's action, its arguments and its sample range,
+//! validated.
 
-use demo::Demo;
+use demo::{Annotations, Demo};
 use sim::Step;
 
 use crate::entity::is_pddl_name;
@@ -26,9 +27,9 @@ pub(crate) struct Occurrence {
 
 /// Every name the annotations use as an argument, in order of first use (steps that do not
 /// parse are skipped: [`occurrences`] reports them).
-pub(crate) fn step_names(demo: &Demo) -> Vec<String> {
+pub(crate) fn step_names(annotations: &Annotations) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
-    for s in &demo.meta.source.steps {
+    for s in &annotations.steps {
         let Ok(step) = Step::parse_lowercase(&s.step) else { continue };
         for a in step.args {
             if !names.contains(&a) {
@@ -39,9 +40,12 @@ pub(crate) fn step_names(demo: &Demo) -> Vec<String> {
     names
 }
 
-/// The annotated steps, in sample order.
-pub(crate) fn occurrences(demo: &Demo) -> Result<Vec<Occurrence>, InduceError> {
-    let spans = &demo.meta.source.steps;
+/// The annotated steps of `demo`, in sample order.
+pub(crate) fn occurrences(
+    demo: &Demo,
+    annotations: &Annotations,
+) -> Result<Vec<Occurrence>, InduceError> {
+    let spans = &annotations.steps;
     if spans.is_empty() {
         return Err(InduceError::NoAnnotations);
     }

@@ -7,6 +7,7 @@ use demo::format::{
     CameraInfo, Demo, Description, FramesInfo, Intrinsics, Meta, PoseRecord, Source, StepSpan,
     TaskInfo, TrajectoryPoint, Units,
 };
+use demo::{Annotations, DemoFile};
 
 /// A pose at `xyz_m` with the tool's z axis pointing down (half a turn about x).
 pub(crate) fn down(xyz_m: [f64; 3]) -> PoseRecord {
@@ -34,9 +35,9 @@ pub(crate) fn point(k: usize, ee: [f64; 3], gripper: f64, cube: [f64; 3]) -> Tra
 }
 
 /// A demo of `trajectory` annotated with `steps` (`(text, start, end)`).
-pub(crate) fn demo(trajectory: Vec<TrajectoryPoint>, steps: &[(&str, usize, usize)]) -> Demo {
+pub(crate) fn demo(trajectory: Vec<TrajectoryPoint>, steps: &[(&str, usize, usize)]) -> DemoFile {
     let pose = upright([0.0; 3]);
-    Demo {
+    let demo = Demo {
         meta: Meta {
             format: demo::format::FORMAT.into(),
             version: demo::format::VERSION,
@@ -60,23 +61,18 @@ pub(crate) fn demo(trajectory: Vec<TrajectoryPoint>, steps: &[(&str, usize, usiz
             trajectory: "trajectory.jsonl".into(),
             frames: FramesInfo { dir: "frames".into(), count: 0 },
             keyframes: vec![],
-            source: Source {
-                kind: "robot".into(),
-                steps: steps
-                    .iter()
-                    .map(|(s, a, b)| StepSpan { step: s.to_string(), start: *a, end: *b })
-                    .collect(),
-                ..Source::default()
-            },
+            source: Source { kind: "robot".into(), ..Source::default() },
         },
         trajectory,
         frames: vec![],
-    }
+    };
+    let steps = steps.iter().map(|(s, a, b)| StepSpan { step: s.to_string(), start: *a, end: *b });
+    DemoFile { demo, annotations: Annotations { steps: steps.collect() } }
 }
 
 /// The gripper comes down above the cube (samples 0..=9), closes on it (10..=14), carries it
 /// onto the plate (15..=29) and opens (30..=34).
-pub(crate) fn stacking() -> Demo {
+pub(crate) fn stacking() -> DemoFile {
     let mut t = Vec::new();
     for k in 0..10 {
         let z = 0.6 - 0.06 * k as f64;

@@ -2,8 +2,8 @@
 //! an observer, which turns one sample (end-effector pose, gripper opening, object poses,
 //! articulation angles, plus the scene's static places) into the atoms that hold.
 
-use demo::Demo;
 use demo::format::{PoseRecord, TrajectoryPoint};
+use demo::{Annotations, Demo};
 use scene::SceneSpec;
 
 use crate::entity::{Door, DoorGeometry, Shape, Universe, handle_position};
@@ -73,9 +73,11 @@ pub(crate) struct Observer<'a> {
 }
 
 impl<'a> Observer<'a> {
-    /// An observer of `demo` for the objects of its task and the names `step_names`.
+    /// An observer of `demo` for the objects of its task and the names `step_names` (of
+    /// `annotations`, whose steps type the objects by their roles when there is no scene).
     pub(crate) fn new(
         demo: &'a Demo,
+        annotations: &Annotations,
         scene: Option<&SceneSpec>,
         step_names: &[String],
     ) -> Result<Observer<'a>, InduceError> {
@@ -84,9 +86,7 @@ impl<'a> Observer<'a> {
         }
         let mut universe = Universe::new(demo, scene, step_names)?;
         if scene.is_none() {
-            let steps: Vec<(String, Vec<String>)> = demo
-                .meta
-                .source
+            let steps: Vec<(String, Vec<String>)> = annotations
                 .steps
                 .iter()
                 .filter_map(|s| sim::Step::parse_lowercase(&s.step).ok())
@@ -304,11 +304,13 @@ fn finite(r: &PoseRecord) -> bool {
 
 #[cfg(test)]
 mod tests {
+    use demo::DemoFile;
+
     use super::*;
     use crate::testing::{point, stacking};
 
-    fn atoms(demo: &Demo, k: usize) -> Vec<String> {
-        let o = Observer::new(demo, None, &[]).unwrap();
+    fn atoms(f: &DemoFile, k: usize) -> Vec<String> {
+        let o = Observer::new(&f.demo, &f.annotations, None, &[]).unwrap();
         crate::testing::names_of(&o.universe, &o.observe(k))
     }
 
@@ -335,14 +337,14 @@ mod tests {
     fn holding_has_hysteresis_and_notices_a_slip() {
         let mut demo = stacking();
         // Half open is not open yet: the cube is still held.
-        demo.trajectory[20].gripper = 0.55;
+        demo.demo.trajectory[20].gripper = 0.55;
         assert!(atoms(&demo, 20).contains(&"(holding cube)".to_string()));
         assert!(atoms(&demo, 21).contains(&"(holding cube)".to_string()));
         // The cube stays behind while the closed gripper moves on: it slipped.
         let mut slipped = stacking();
         for k in 18..30 {
-            let ee = slipped.trajectory[k].ee.xyz_m;
-            slipped.trajectory[k] = point(k, ee, 0.25, [0.1, 0.0, 0.02]);
+            let ee = slipped.demo.trajectory[k].ee.xyz_m;
+            slipped.demo.trajectory[k] = point(k, ee, 0.25, [0.1, 0.0, 0.02]);
         }
         assert!(!atoms(&slipped, 25).iter().any(|a| a.starts_with("(holding")));
         assert!(atoms(&slipped, 25).contains(&"(hand_empty)".to_string()));

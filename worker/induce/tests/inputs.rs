@@ -5,12 +5,13 @@
 #![cfg(not(target_arch = "wasm32"))] // Native tests; see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use demo::format::{Demo, StepSpan};
+use demo::format::StepSpan;
+use demo::{Annotations, DemoFile};
 use induce::{InduceError, induce, scene_of, states};
 use record::draft;
 use record::{Style, record};
 
-fn demo_of(id: &str, seed: u64) -> Demo {
+fn demo_of(id: &str, seed: u64) -> DemoFile {
     let task = grading::builtin_task(id).unwrap();
     let rec = record(&task, seed, &Style::human()).unwrap();
     let d = draft(&task, &rec, 1.0);
@@ -26,24 +27,22 @@ fn checks_clean(domain: &str, problem: &str) {
 
 #[test]
 fn a_demo_without_annotations_asks_for_them_or_a_vlm() {
-    let mut demo = demo_of("check-oil", 0);
-    demo.meta.source.steps.clear();
-    let e = induce(&demo, scene_of(&demo).as_ref()).unwrap_err();
+    let demo = demo_of("check-oil", 0).demo;
+    let e = induce(&demo, &Annotations::default(), scene_of(&demo).as_ref()).unwrap_err();
     assert_eq!(e, InduceError::NoAnnotations);
     let text = e.to_string();
     assert!(text.contains("annotations") && text.contains("VLM"), "{text}");
     // The states do not need annotations.
-    assert_eq!(states(&demo, scene_of(&demo).as_ref()).unwrap().len(), demo.trajectory.len());
+    let all = states(&demo, &Annotations::default(), scene_of(&demo).as_ref()).unwrap();
+    assert_eq!(all.len(), demo.trajectory.len());
 }
 
 #[test]
 fn bad_annotations_are_errors_that_name_the_step() {
-    let demo = demo_of("check-oil", 0);
+    let demo = demo_of("check-oil", 0).demo;
     let len = demo.trajectory.len();
     let with = |steps: Vec<StepSpan>| {
-        let mut d = demo.clone();
-        d.meta.source.steps = steps;
-        induce(&d, scene_of(&d).as_ref()).unwrap_err()
+        induce(&demo, &Annotations { steps }, scene_of(&demo).as_ref()).unwrap_err()
     };
     let span = |step: &str, start: usize, end: usize| StepSpan { step: step.into(), start, end };
     assert!(matches!(
@@ -66,35 +65,36 @@ fn bad_annotations_are_errors_that_name_the_step() {
         with(vec![span("(grasp dip$tick)", 0, 1)]),
         InduceError::BadName { step: 1, .. }
     ));
-    let mut empty = demo.clone();
-    empty.trajectory.clear();
-    assert_eq!(induce(&empty, None).unwrap_err(), InduceError::EmptyTrajectory);
-    assert_eq!(states(&empty, None).unwrap_err(), InduceError::EmptyTrajectory);
+    let mut empty = demo_of("check-oil", 0);
+    empty.demo.trajectory.clear();
+    let (demo, annotations) = (&empty.demo, &empty.annotations);
+    assert_eq!(induce(demo, annotations, None).unwrap_err(), InduceError::EmptyTrajectory);
+    assert_eq!(states(demo, annotations, None).unwrap_err(), InduceError::EmptyTrajectory);
 }
 
 #[test]
 fn tiny_and_damaged_trajectories_do_not_panic() {
     let demo = demo_of("check-oil", 1);
-    let scene = scene_of(&demo);
+    let scene = scene_of(&demo.demo);
     // Two samples, every step squeezed into them.
     let mut tiny = demo.clone();
-    tiny.trajectory.truncate(2);
-    for s in &mut tiny.meta.source.steps {
+    tiny.demo.trajectory.truncate(2);
+    for s in &mut tiny.annotations.steps {
         s.start = 0;
         s.end = 1;
     }
-    let induced = induce(&tiny, scene.as_ref()).unwrap();
+    let induced = induce(&tiny.demo, &tiny.annotations, scene.as_ref()).unwrap();
     checks_clean(&induced.domain, &induced.problem);
     // One sample.
-    tiny.trajectory.truncate(1);
-    for s in &mut tiny.meta.source.steps {
+    tiny.demo.trajectory.truncate(1);
+    for s in &mut tiny.annotations.steps {
         s.end = 0;
     }
-    let induced = induce(&tiny, scene.as_ref()).unwrap();
+    let induced = induce(&tiny.demo, &tiny.annotations, scene.as_ref()).unwrap();
     checks_clean(&induced.domain, &induced.problem);
     // Non-finite numbers, missing objects and articulations, an unnamed gripper argument.
     let mut broken = demo.clone();
-    for (k, p) in broken.trajectory.iter_mut().enumerate() {
+    for (k, p) in broken.demo.trajectory.iter_mut().enumerate() {
         match k % 4 {
             0 => p.ee.xyz_m = [f64::NAN, 0.0, f64::INFINITY],
             1 => p.objects.clear(),
@@ -102,32 +102,33 @@ fn tiny_and_damaged_trajectories_do_not_panic() {
             _ => p.ee.xyzw = [0.0; 4],
         }
     }
-    broken.meta.source.steps.push(StepSpan { step: "(wave gripper)".into(), start: 3, end: 9 });
-    let induced = induce(&broken, scene.as_ref()).unwrap();
+    broken.annotations.steps.push(StepSpan { step: "(wave gripper)".into(), start: 3, end: 9 });
+    let induced = induce(&broken.demo, &broken.annotations, scene.as_ref()).unwrap();
     checks_clean(&induced.domain, &induced.problem);
-    assert_eq!(states(&broken, scene.as_ref()).unwrap().len(), broken.trajectory.len());
+    let all = states(&broken.demo, &broken.annotations, scene.as_ref()).unwrap();
+    assert_eq!(all.len(), broken.demo.trajectory.len());
 }
 
 #[test]
 fn without_a_scene_the_pddl_is_still_well_formed() {
     for id in ["check-oil", "cooking-prep-1"] {
         let demo = demo_of(id, 0);
-        let induced = induce(&demo, None).unwrap();
+        let induced = induce(&demo.demo, &demo.annotations, None).unwrap();
         checks_clean(&induced.domain, &induced.problem);
         assert!(induced.notes.iter().any(|n| n.contains("no scene")));
     }
 }
 
 /// The atoms at the last sample of the annotated step `n` (from 1).
-fn after_step(demo: &Demo, all: &[induce::State], n: usize) -> Vec<String> {
-    let end = demo.meta.source.steps[n - 1].end;
+fn after_step(demo: &DemoFile, all: &[induce::State], n: usize) -> Vec<String> {
+    let end = demo.annotations.steps[n - 1].end;
     all[end].atoms.iter().map(|a| a.to_string()).collect()
 }
 
 #[test]
 fn the_states_of_a_recorded_demo_mean_what_they_say() {
     let demo = demo_of("check-oil", 2);
-    let all = states(&demo, scene_of(&demo).as_ref()).unwrap();
+    let all = states(&demo.demo, &demo.annotations, scene_of(&demo.demo).as_ref()).unwrap();
     let first: Vec<String> = all[0].atoms.iter().map(|a| a.to_string()).collect();
     assert_eq!(first, ["(hand_empty)", "(in_tube dipstick dipstick_tube)"]);
     // (move_to dipstick) (grasp dipstick) (pull_out dipstick) (inspect dipstick) (insert ...)
@@ -147,7 +148,7 @@ fn the_states_of_a_recorded_demo_mean_what_they_say() {
     assert!(all.last().unwrap().holds("(in_tube dipstick dipstick_tube)"));
 
     let demo = demo_of("cooking-prep-1", 0);
-    let all = states(&demo, scene_of(&demo).as_ref()).unwrap();
+    let all = states(&demo.demo, &demo.annotations, scene_of(&demo.demo).as_ref()).unwrap();
     assert!(all[0].holds("inside milk fridge") && !all[0].holds("open fridge"));
     // Step 5 opens the fridge; step 7 grasps the eggs; step 8 puts them on the counter.
     assert!(after_step(&demo, &all, 5).contains(&"(open fridge)".to_string()));
@@ -165,9 +166,9 @@ fn the_states_of_a_recorded_demo_mean_what_they_say() {
 
 #[test]
 fn induction_is_deterministic_and_explains_itself() {
-    let demo = demo_of("oil-cap", 0);
-    let a = induce(&demo, scene_of(&demo).as_ref()).unwrap();
-    let b = induce(&demo, scene_of(&demo).as_ref()).unwrap();
+    let f = demo_of("oil-cap", 0);
+    let a = induce(&f.demo, &f.annotations, scene_of(&f.demo).as_ref()).unwrap();
+    let b = induce(&f.demo, &f.annotations, scene_of(&f.demo).as_ref()).unwrap();
     assert_eq!(a, b);
     // Unscrewing and screwing back leaves no trace but the memory of the cap on the table.
     assert!(a.goal.contains(&"(fastened cap oil_port)".to_string()), "{:?}", a.goal);

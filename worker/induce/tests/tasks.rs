@@ -7,14 +7,14 @@
 #![cfg(not(target_arch = "wasm32"))] // Native tests; see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use demo::format::Demo;
+use demo::DemoFile;
 use grading::{Task, builtin_tasks};
 use planner::search::{Budget, Mode, Outcome, Unlimited, search};
 use record::draft;
 use record::{Style, record};
 use sim::Step;
 
-fn demo_of(task: &Task, seed: u64) -> Demo {
+fn demo_of(task: &Task, seed: u64) -> DemoFile {
     let rec = record(task, seed, &Style::human()).unwrap();
     let d = draft(task, &rec, 1.0);
     let png = render::Image::filled(512, 384, [40, 40, 40, 255]).to_png().unwrap();
@@ -24,8 +24,8 @@ fn demo_of(task: &Task, seed: u64) -> Demo {
 
 /// Whether the demonstration's own steps are a valid plan of the induced PDDL (by the
 /// planner's validator, which shares no code with the inducer's model).
-fn demo_plan_is_valid(demo: &Demo, domain: &str, problem: &str) -> Result<(), String> {
-    let plan: String = demo.meta.source.steps.iter().map(|s| format!("{}\n", s.step)).collect();
+fn demo_plan_is_valid(demo: &DemoFile, domain: &str, problem: &str) -> Result<(), String> {
+    let plan: String = demo.annotations.steps.iter().map(|s| format!("{}\n", s.step)).collect();
     let a = pddl::analyze(pddl::Input { domain, problem: Some(problem), plan: Some(&plan) });
     let (Some(p), Some(parsed)) = (&a.problem, &a.plan) else { return Err("unparsed".into()) };
     let texts = pddl::Texts { domain, problem, plan: &plan };
@@ -54,8 +54,9 @@ fn plan(domain: &str, problem: &str) -> Result<Vec<Step>, String> {
 }
 
 /// Induces, plans and executes; the plan's length, or what went wrong.
-fn run(task: &Task, demo: &Demo, scene: Option<&scene::SceneSpec>) -> Result<usize, String> {
-    let induced = induce::induce(demo, scene).map_err(|e| e.to_string())?;
+fn run(task: &Task, demo: &DemoFile, scene: Option<&scene::SceneSpec>) -> Result<usize, String> {
+    let induced =
+        induce::induce(&demo.demo, &demo.annotations, scene).map_err(|e| e.to_string())?;
     demo_plan_is_valid(demo, &induced.domain, &induced.problem)?;
     let steps = plan(&induced.domain, &induced.problem)
         .map_err(|e| format!("{e}\n{}\n{}", induced.domain, induced.problem))?;
@@ -92,7 +93,7 @@ fn every_task_is_induced_planned_and_executed_successfully() {
         let id = task.id().to_string();
         for seed in 0..3 {
             let demo = demo_of(&task, seed);
-            match run(&task, &demo, induce::scene_of(&demo).as_ref()) {
+            match run(&task, &demo, induce::scene_of(&demo.demo).as_ref()) {
                 Ok(n) => report.push(format!(
                     "{id} seed {seed}: plan of {n} steps (expert {})",
                     task.grading.spec.plan_length

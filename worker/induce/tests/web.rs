@@ -19,8 +19,8 @@ fn check_oil_is_induced_planned_and_executed() {
     let d = draft(&task, &rec, 1.0);
     let png = render::Image::filled(512, 384, [40, 40, 40, 255]).to_png().unwrap();
     let frames = vec![png; d.frame_samples.len()];
-    let demo = d.finish(frames).unwrap();
-    let induced = induce::induce(&demo, induce::scene_of(&demo).as_ref()).unwrap();
+    let demo::DemoFile { demo, annotations } = d.finish(frames).unwrap();
+    let induced = induce::induce(&demo, &annotations, induce::scene_of(&demo).as_ref()).unwrap();
     let a = pddl::analyze(pddl::Input {
         domain: &induced.domain,
         problem: Some(&induced.problem),
@@ -39,7 +39,6 @@ fn check_oil_is_induced_planned_and_executed() {
     let g = task.run(&steps).unwrap();
     assert!(g.execution.failure.is_none() && g.success.success, "{:?}", g.success);
 
-    let mut bare = demo.clone();
-    bare.meta.source.steps.clear();
-    assert_eq!(induce::induce(&bare, None).unwrap_err(), induce::InduceError::NoAnnotations);
+    let bare = demo::Annotations::default();
+    assert_eq!(induce::induce(&demo, &bare, None).unwrap_err(), induce::InduceError::NoAnnotations);
 }

@@ -21,13 +21,17 @@ mod native {
         group.sample_size(10).measurement_time(Duration::from_secs(20));
         for id in ["check-oil", "oil-change", "cooking-prep-2"] {
             let Ok(task) = grading::builtin_task(id) else { continue };
-            let Ok(demo) = record::record_without_images(&task, 0, &record::Style::human(), 5.0)
+            let Ok(demo::DemoFile { demo, annotations }) =
+                record::record_without_images(&task, 0, &record::Style::human(), 5.0)
             else {
                 continue;
             };
             let input = Input::new(&demo, Some(&task.scenario));
             group.bench_function(id, |b| {
-                b.iter(|| at_once(&input, &BuiltinProvider::new(), &Config::default()))
+                b.iter(|| {
+                    let provider = BuiltinProvider::new(annotations.clone());
+                    at_once(&input, &provider, &Config::default())
+                })
             });
         }
         group.finish();

@@ -5,11 +5,12 @@
 //! plan-vs-task check against the demonstrated steps, and predicate evaluation on the
 //! states at the matched demo and execution samples. Every reply is in the stages' contract,
 //! so it runs through the same parser and lands in the record like a VLM's.
+//!
+//! The annotated segments are grading data, not part of the [`Demo`] the pipeline hands its
+//! providers: this provider is given them explicitly ([`BuiltinProvider::new`]).
 
-use std::collections::BTreeMap;
-
-use demo::Demo;
-use demo::format::{PoseRecord, Source, TrajectoryPoint};
+use demo::format::{PoseRecord, Source, StepSpan};
+use demo::{Annotations, Demo};
 use pddl::{GroundAtom, Literal};
 use vlm::{BoxFuture, ToolSet};
 
@@ -20,11 +21,13 @@ use crate::question::{FrameRef, Question};
 pub const BUILTIN_LABEL: &str =
     "builtin (offline: answers from the demonstration's data, no model)";
 
-/// Answers from the demonstration's data. It remembers the states it computed (of the demo,
-/// and of the latest execution) so that evaluating every action's predicates does not
-/// re-evaluate the vocabulary on whole trajectories.
-#[derive(Debug, Default)]
+/// Answers from the demonstration's data and its annotated segments. It remembers the states
+/// it computed (of the demo, and of the latest execution) so that evaluating every action's
+/// predicates does not re-evaluate the vocabulary on whole trajectories.
+#[derive(Debug)]
 pub struct BuiltinProvider {
+    /// The demonstration's annotated segments (grading data, given explicitly).
+    annotations: Annotations,
     cache: std::sync::Mutex<StateCache>,
 }
 
@@ -37,9 +40,10 @@ struct StateCache {
 }
 
 impl BuiltinProvider {
-    /// A provider with nothing cached.
-    pub fn new() -> BuiltinProvider {
-        BuiltinProvider::default()
+    /// A provider that learns from the demonstration's `annotations` (its annotated action
+    /// segments, which the demo the pipeline hands it does not hold), with nothing cached.
+    pub fn new(annotations: Annotations) -> BuiltinProvider {
+        BuiltinProvider { annotations, cache: std::sync::Mutex::default() }
     }
 
     fn demo_states(
@@ -54,7 +58,7 @@ impl BuiltinProvider {
         {
             return Ok(s.clone());
         }
-        let states = std::sync::Arc::new(induce::states(demo, scene)?);
+        let states = std::sync::Arc::new(induce::states(demo, &self.annotations, scene)?);
         if let Ok(mut c) = self.cache.lock() {
             c.demo = Some((key, states.clone()));
         }
@@ -74,8 +78,8 @@ impl BuiltinProvider {
         {
             return Ok(s.clone());
         }
-        let exec_demo = execution_as_demo(demo, scene, run);
-        let states = std::sync::Arc::new(induce::states(&exec_demo, Some(scene))?);
+        let (exec_demo, exec_steps) = execution_as_demo(demo, scene, run);
+        let states = std::sync::Arc::new(induce::states(&exec_demo, &exec_steps, Some(scene))?);
         if let Ok(mut c) = self.cache.lock() {
             c.execution = Some((key, states.clone()));
         }
@@ -123,47 +127,26 @@ fn is_geometric(atom: &GroundAtom) -> bool {
     induce::Predicate::ALL.iter().any(|p| p.name().eq_ignore_ascii_case(&atom.name))
 }
 
-/// The execution's trajectory as a demo (same metadata, the execution's steps as the
-/// annotated segments), so that the vocabulary is evaluated the same way on both.
-pub fn execution_as_demo(demo: &Demo, scene: &scene::SceneSpec, run: &sim::Execution) -> Demo {
+/// The execution's trajectory as a demo (same metadata) and, alongside, the execution's steps
+/// as its annotated segments, so that the vocabulary is evaluated the same way on both.
+pub fn execution_as_demo(
+    demo: &Demo,
+    scene: &scene::SceneSpec,
+    run: &sim::Execution,
+) -> (Demo, Annotations) {
     let doors = demo::door_names(scene);
-    let pose = |p: &[f32; 7]| PoseRecord {
-        xyz_m: [p[0], p[1], p[2]].map(f64::from),
-        xyzw: [p[3], p[4], p[5], p[6]].map(f64::from),
-    };
+    let mut pose = PoseRecord::from_pose7;
     let trajectory = run
         .samples
         .iter()
-        .map(|s| TrajectoryPoint {
-            t_s: f64::from(s.t_s),
-            ee: pose(&s.tcp),
-            gripper: f64::from(s.gripper),
-            objects: scene
-                .objects
-                .iter()
-                .zip(&s.objects)
-                .map(|(o, p)| (o.name.clone(), pose(p)))
-                .collect::<BTreeMap<_, _>>(),
-            articulations: doors
-                .iter()
-                .zip(&s.doors)
-                .map(|(d, a)| (d.clone(), f64::from(*a)))
-                .collect(),
-            frame: None,
-        })
+        .map(|s| demo::trajectory_point(scene, &doors, f64::from(s.t_s), s, &mut pose))
         .collect();
     let mut meta = demo.meta.clone();
     meta.keyframes.clear();
-    meta.source = Source {
-        kind: "execution".into(),
-        steps: run
-            .steps
-            .iter()
-            .map(|s| demo::format::StepSpan { step: s.step.clone(), start: s.start, end: s.end })
-            .collect(),
-        ..Source::default()
-    };
-    Demo { meta, trajectory, frames: Vec::new() }
+    meta.source = Source { kind: "execution".into(), ..Source::default() };
+    let steps =
+        run.steps.iter().map(|s| StepSpan { step: s.step.clone(), start: s.start, end: s.end });
+    (Demo { meta, trajectory, frames: Vec::new() }, Annotations { steps: steps.collect() })
 }
 
 /// Why the built-in provider does not answer NL2PLAN's questions.
@@ -183,7 +166,8 @@ impl BuiltinProvider {
         match question {
             Question::Generate { .. } | Question::Correct { .. } => {
                 // Its draft is its best answer; a correction re-derives it from the data.
-                let induced = induce::induce(context.demo, context.scene).map_err(unsupported)?;
+                let induced = induce::induce(context.demo, &self.annotations, context.scene)
+                    .map_err(unsupported)?;
                 Ok(fence(&induced.domain, &induced.problem))
             }
             Question::InitialState { problem, .. } => {
@@ -192,11 +176,11 @@ impl BuiltinProvider {
                 Ok(verdict(&initial_state_mismatches(problem, first)))
             }
             Question::PlanSemantics { plan, .. } => {
-                Ok(verdict(&plan_mismatches(plan, context.demo)))
+                Ok(verdict(&plan_mismatches(plan, &self.annotations)))
             }
             Question::DirectPlan { chain_of_thought, .. } => {
                 // What the demonstration's annotated segments show, in order.
-                let steps = &context.demo.meta.source.steps;
+                let steps = &self.annotations.steps;
                 if steps.is_empty() {
                     return Err(ProviderError::Unsupported("the built-in provider needs the demo's annotated action segments to name its steps".into()));
                 }
@@ -298,12 +282,12 @@ fn problem_objects(problem: &str) -> Vec<String> {
     a.value.objects.iter().map(|o| o.name.to_string()).collect()
 }
 
-/// Demonstrated steps the plan leaves out (compared as multisets of grounded steps; the
-/// order may differ where the task allows it).
-fn plan_mismatches(plan: &[String], demo: &Demo) -> Vec<String> {
+/// Demonstrated steps (the annotated segments) the plan leaves out (compared as multisets of
+/// grounded steps; the order may differ where the task allows it).
+fn plan_mismatches(plan: &[String], annotations: &Annotations) -> Vec<String> {
     let mut remaining: Vec<String> = plan.iter().map(|s| step_text(s)).collect();
     let mut out = Vec::new();
-    for s in &demo.meta.source.steps {
+    for s in &annotations.steps {
         let step = step_text(&s.step);
         match remaining.iter().position(|p| *p == step) {
             Some(k) => {

@@ -9,6 +9,7 @@
 
 use std::sync::{Mutex, PoisonError};
 
+use demo::Annotations;
 use vlm::{BoxFuture, ToolSet};
 
 use crate::builtin::BuiltinProvider;
@@ -18,7 +19,7 @@ use crate::question::{Check, Question};
 use crate::reply::{PddlPair, extract_pddl};
 
 /// The built-in provider with injected mistakes.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct MistakesProvider {
     /// The provider whose drafts are made wrong and which answers the cross-checks.
     pub inner: BuiltinProvider,
@@ -66,15 +67,21 @@ fn fence(files: &PddlPair) -> String {
 
 impl MistakesProvider {
     /// A provider whose drafts get one mistake, its operator and target chosen by `seed`
-    /// among the operators that apply.
-    pub fn new(seed: u64) -> MistakesProvider {
-        MistakesProvider { seed, ..MistakesProvider::default() }
+    /// among the operators that apply; the built-in provider it wraps learns from
+    /// `annotations` ([`BuiltinProvider::new`]).
+    pub fn new(seed: u64, annotations: Annotations) -> MistakesProvider {
+        MistakesProvider {
+            inner: BuiltinProvider::new(annotations),
+            seed,
+            operator: None,
+            state: Mutex::default(),
+        }
     }
 
     /// A provider whose drafts always get a mistake of kind `op` (target chosen by `seed`);
     /// a draft `op` does not apply to is left as it is.
-    pub fn with_operator(seed: u64, op: Operator) -> MistakesProvider {
-        MistakesProvider { seed, operator: Some(op), ..MistakesProvider::default() }
+    pub fn with_operator(seed: u64, op: Operator, annotations: Annotations) -> MistakesProvider {
+        MistakesProvider { operator: Some(op), ..MistakesProvider::new(seed, annotations) }
     }
 
     /// Every mutation injected so far, in order.

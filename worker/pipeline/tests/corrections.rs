@@ -51,7 +51,7 @@ fn fixture() -> Fixture {
     let d = record::draft(&task, &rec, 2.0);
     let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
     let frames = vec![png; d.frame_samples.len()];
-    let demo = d.finish(frames).unwrap();
+    let demo = d.finish(frames).unwrap().demo;
     Fixture { task, demo }
 }
 

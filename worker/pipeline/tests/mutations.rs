@@ -11,7 +11,7 @@
 use std::future::Future;
 use std::task::{Context as TaskContext, Poll, Waker};
 
-use demo::Demo;
+use demo::{Annotations, Demo, DemoFile};
 use pipeline::event::Event;
 use pipeline::mutation::{self, Operator};
 use pipeline::reply::extract_pddl;
@@ -35,6 +35,7 @@ fn block_on<F: Future>(future: F) -> F::Output {
 struct Fixture {
     task: grading::Task,
     demo: Demo,
+    annotations: Annotations,
     /// The built-in provider's draft, as the pipeline reads it.
     induced: PddlPair,
 }
@@ -49,11 +50,11 @@ fn fixtures() -> Vec<Fixture> {
             let rec = record::record(&task, 0, &Style::human()).unwrap();
             let d = record::draft(&task, &rec, 1.0);
             let frames = vec![png.clone(); d.frame_samples.len()];
-            let demo = d.finish(frames).unwrap();
-            let ind = induce::induce(&demo, Some(&task.scenario.scene)).unwrap();
+            let DemoFile { demo, annotations } = d.finish(frames).unwrap();
+            let ind = induce::induce(&demo, &annotations, Some(&task.scenario.scene)).unwrap();
             let text = format!("```pddl\n{}\n```\n```pddl\n{}\n```\n", ind.domain, ind.problem);
             let induced = extract_pddl(&text, None).unwrap();
-            Fixture { task, demo, induced }
+            Fixture { task, demo, annotations, induced }
         })
         .collect()
 }
@@ -141,7 +142,8 @@ fn every_operator_applies_to_a_builtin_task_and_undoes_exactly() {
 #[test]
 fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     let f = fixtures().into_iter().next().unwrap();
-    let provider = MistakesProvider::with_operator(0, Operator::UndeclaredPredicate);
+    let provider =
+        MistakesProvider::with_operator(0, Operator::UndeclaredPredicate, f.annotations.clone());
     assert!(provider.label().contains("simulated mistakes (seed 0"), "{}", provider.label());
     let scene = Some(&f.task.scenario.scene);
     let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
@@ -196,7 +198,7 @@ fn a_seed_chooses_among_the_operators_that_apply() {
         Question::Generate { task: task_text(&f), keyframes: Vec::new(), previous_error: None };
     let mut seen = std::collections::BTreeSet::new();
     for seed in 0..16 {
-        let provider = MistakesProvider::new(seed);
+        let provider = MistakesProvider::new(seed, f.annotations.clone());
         let mut tools =
             pipeline::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
         let draft = block_on(provider.ask(&generate, &mut tools, context)).unwrap().text;
@@ -207,7 +209,7 @@ fn a_seed_chooses_among_the_operators_that_apply() {
     }
     assert!(seen.len() >= 5, "{seen:?}");
     // A whole run is labelled as simulated in its record.
-    let r = go(&f, &MistakesProvider::new(3));
+    let r = go(&f, &MistakesProvider::new(3, f.annotations.clone()));
     assert!(r.provider.starts_with("builtin, simulated mistakes (seed 3)"), "{}", r.provider);
 }
 
@@ -238,7 +240,8 @@ fn mutation_study() {
                         let Some(&(t, o)) = jobs.get(k) else { return out };
                         let (f, op) = (&fixtures[t], Operator::ALL[o]);
                         let cell = mutation::apply(op, &f.induced, 0).map(|_| {
-                            let provider = MistakesProvider::with_operator(0, op);
+                            let provider =
+                                MistakesProvider::with_operator(0, op, f.annotations.clone());
                             let r = go(f, &provider);
                             assert!(r.provider.contains("simulated mistakes"));
                             let description = provider

@@ -27,7 +27,7 @@ fn block_on<F: Future>(future: F) -> F::Output {
 
 fn fixture() -> (grading::Task, Demo) {
     let task = grading::builtin_task("check-oil").unwrap();
-    let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
+    let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap().demo;
     (task, demo)
 }
 

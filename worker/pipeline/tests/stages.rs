@@ -9,6 +9,7 @@
 
 mod common;
 
+use demo::Annotations;
 use pipeline::cross_validation::MAX_MATCH_COST;
 use pipeline::event::{Event, Stage};
 use pipeline::run::at_once;
@@ -71,16 +72,14 @@ fn cross_validated_steps(record: &pipeline::RunRecord) -> Result<usize, String> 
 }
 
 /// Runs every provider on every task; the lines of the report and the failures.
-fn check_all(
-    tasks: &[grading::Task],
-    providers: &[(String, Box<dyn Provider>)],
-) -> (Vec<String>, Vec<String>) {
+fn check_all(tasks: &[grading::Task]) -> (Vec<String>, Vec<String>) {
     let mut report = Vec::new();
     let mut failures = Vec::new();
     for task in tasks {
-        let demo = record::record_without_images(task, 0, &record::Style::human(), 5.0).unwrap();
+        let demo::DemoFile { demo, annotations } =
+            record::record_without_images(task, 0, &record::Style::human(), 5.0).unwrap();
         let input = Input::new(&demo, Some(&task.scenario));
-        for (name, provider) in providers {
+        for (name, provider) in &providers(&annotations) {
             let record = at_once(&input, provider.as_ref(), &Config::default()).unwrap();
             let id = task.id();
             match cross_validated_steps(&record) {
@@ -92,25 +91,27 @@ fn check_all(
     (report, failures)
 }
 
-fn providers() -> Vec<(String, Box<dyn Provider>)> {
+/// The providers run on a demo with `annotations`.
+fn providers(annotations: &Annotations) -> Vec<(String, Box<dyn Provider>)> {
     let mut out: Vec<(String, Box<dyn Provider>)> =
-        vec![("builtin".into(), Box::new(BuiltinProvider::new()))];
+        vec![("builtin".into(), Box::new(BuiltinProvider::new(annotations.clone())))];
     for seed in MISTAKE_SEEDS {
-        out.push((format!("builtin-mistakes seed {seed}"), Box::new(MistakesProvider::new(seed))));
+        let provider = MistakesProvider::new(seed, annotations.clone());
+        out.push((format!("builtin-mistakes seed {seed}"), Box::new(provider)));
     }
     out
 }
 
 #[test]
 fn every_stage_runs_on_the_six_tasks() {
-    let (report, failures) = check_all(&grading::builtin_tasks().unwrap(), &providers());
+    let (report, failures) = check_all(&grading::builtin_tasks().unwrap());
     eprintln!("{}", report.join("\n"));
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
 #[test]
 fn every_stage_runs_on_the_extra_tasks() {
-    let (report, failures) = check_all(&common::new_tasks(), &providers());
+    let (report, failures) = check_all(&common::new_tasks());
     eprintln!("{}", report.join("\n"));
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
@@ -118,9 +119,10 @@ fn every_stage_runs_on_the_extra_tasks() {
 #[test]
 fn a_run_without_a_scene_says_which_checks_did_not_run() {
     let task = grading::builtin_task("check-oil").unwrap();
-    let demo = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
+    let demo::DemoFile { demo, annotations } =
+        record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&demo, None);
-    let record = at_once(&input, &BuiltinProvider::new(), &Config::default()).unwrap();
+    let record = at_once(&input, &BuiltinProvider::new(annotations), &Config::default()).unwrap();
     let not_run: Vec<Stage> = record.result.not_run.iter().map(|n| n.stage).collect();
     assert_eq!(not_run, [Stage::Execution, Stage::CrossValidation], "{:?}", record.result);
     for stage in not_run {

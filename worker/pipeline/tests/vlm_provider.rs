@@ -40,7 +40,7 @@ fn prompts_carry_frames_and_predicates_use_the_tools() {
     let d = record::draft(&task, &rec, 1.0);
     let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
     let n = d.frame_samples.len();
-    let demo = d.finish(vec![png.clone(); n]).unwrap();
+    let demo = d.finish(vec![png.clone(); n]).unwrap().demo;
     let ok = "{\"mismatches\": []}";
     let tool_call = ScriptedClient::response(
         Message::new(
@@ -143,7 +143,7 @@ fn a_failing_model_is_a_recorded_error() {
     let d = record::draft(&task, &rec, 0.5);
     let png = render::Image::filled(8, 6, [0, 0, 0, 255]).to_png().unwrap();
     let n = d.frame_samples.len();
-    let demo = d.finish(vec![png.clone(); n]).unwrap();
+    let demo = d.finish(vec![png.clone(); n]).unwrap().demo;
     let client = ScriptedClient::new(vec![Err(VlmError::Timeout)]);
     let provider = VlmProvider::new(client, "m", "m (scripted client: test data)");
     let input = Input {

@@ -1,12 +1,13 @@
 //! Recording demonstrations: a task's expert plan executed in the simulator with a seeded,
 //! human-like style (so that Λ's own executions do not match it trivially), then turned into
-//! the demo format (trajectory with sensor noise, keyframes, the camera, the ground-truth
-//! step ranges); the caller renders the frames at the samples [`Draft::frame_samples`] lists
+//! the demo format (trajectory with sensor noise, keyframes, the camera) with, apart, its
+//! annotations (the ground-truth step ranges); the caller renders the frames at the samples [`Draft::frame_samples`] lists
 //! and hands the PNGs back to [`Draft::finish`].
 //!
 //! Recording needs the expert plan and checks the recording against the success criteria:
 //! it is on the grading side of the pipeline's boundary (the pipeline does not depend on this
-//! crate), and hands the pipeline a demo.
+//! crate), and hands the pipeline a demo; its annotations are grading data, which only the
+//! built-in provider receives, explicitly.
 //!
 //! **API boundary.** Values in, values out: no I/O, clock or threads.
 
@@ -17,6 +18,7 @@ use demo::format::{
     PoseRecord, Source, StepSpan, TRAJECTORY_FILE, TaskInfo, TrajectoryPoint, Units, VERSION,
 };
 use demo::keyframes::keyframes;
+use demo::{Annotations, DemoFile};
 use grading::{SuccessReport, Task};
 use scene::{CameraSpec, SceneSpec};
 use sim::geometry::Rng;
@@ -129,26 +131,11 @@ pub fn trajectory(scene: &SceneSpec, rec: &Recording) -> Vec<TrajectoryPoint> {
         if a > 0.0 { [rng.range(-a, a), rng.range(-a, a), rng.range(-a, a)] } else { [0.0; 3] }
     };
     let doors = demo::door_names(scene);
+    let mut pose = |p: &Pose7| pose_record(p, noise());
     rec.samples
         .iter()
         .enumerate()
-        .map(|(k, s)| TrajectoryPoint {
-            t_s: k as f64 / RATE_HZ,
-            ee: pose_record(&s.tcp, noise()),
-            gripper: f64::from(s.gripper),
-            objects: scene
-                .objects
-                .iter()
-                .zip(&s.objects)
-                .map(|(o, p)| (o.name.clone(), pose_record(p, noise())))
-                .collect(),
-            articulations: doors
-                .iter()
-                .zip(&s.doors)
-                .map(|(d, a)| (d.clone(), f64::from(*a)))
-                .collect(),
-            frame: None,
-        })
+        .map(|(k, s)| demo::trajectory_point(scene, &doors, k as f64 / RATE_HZ, s, &mut pose))
         .collect()
 }
 
@@ -208,6 +195,8 @@ pub struct Draft {
     pub meta: Meta,
     /// The trajectory (frame indices not yet set).
     pub trajectory: Vec<TrajectoryPoint>,
+    /// The expert plan's steps and their sample ranges (grading data, kept apart).
+    pub annotations: Annotations,
     /// The samples to render a frame at, increasing: every `1 / fps` seconds and at every
     /// keyframe.
     pub frame_samples: Vec<usize>,
@@ -258,19 +247,21 @@ pub fn draft(task: &Task, rec: &Recording, fps: f64) -> Draft {
             generator: Some(format!("pddl-art {}", env!("CARGO_PKG_VERSION"))),
             seed: Some(rec.seed),
             style: Some(rec.style.name.clone()),
-            steps: rec
-                .steps
-                .iter()
-                .map(|s| StepSpan { step: s.step.clone(), start: s.start, end: s.end })
-                .collect(),
         },
     };
-    Draft { meta, trajectory, frame_samples }
+    let annotations = Annotations {
+        steps: rec
+            .steps
+            .iter()
+            .map(|s| StepSpan { step: s.step.clone(), start: s.start, end: s.end })
+            .collect(),
+    };
+    Draft { meta, trajectory, annotations, frame_samples }
 }
 
 impl Draft {
-    /// The demo, with one PNG per entry of `frame_samples`, in order.
-    pub fn finish(self, pngs: Vec<Vec<u8>>) -> Result<Demo, RecordError> {
+    /// The demo and its annotations, with one PNG per entry of `frame_samples`, in order.
+    pub fn finish(self, pngs: Vec<Vec<u8>>) -> Result<DemoFile, RecordError> {
         if pngs.len() != self.frame_samples.len() {
             return Err(RecordError::Frames(format!(
                 "{} frames were rendered for {} frame samples",
@@ -278,7 +269,7 @@ impl Draft {
                 self.frame_samples.len()
             )));
         }
-        let Draft { mut meta, mut trajectory, frame_samples } = self;
+        let Draft { mut meta, mut trajectory, annotations, frame_samples } = self;
         let mut frames = Vec::with_capacity(pngs.len());
         for (index, (sample, png)) in frame_samples.into_iter().zip(pngs).enumerate() {
             let Some(point) = trajectory.get_mut(sample) else {
@@ -290,7 +281,7 @@ impl Draft {
             frames.push(Frame { index, sample, png });
         }
         meta.frames.count = frames.len();
-        Ok(Demo { meta, trajectory, frames })
+        Ok(DemoFile { demo: Demo { meta, trajectory, frames }, annotations })
     }
 }
 
@@ -301,7 +292,7 @@ pub const PLACEHOLDER_PNG: [u8; 70] = [
     4, 1, 0, 95, 229, 195, 75, 0, 0, 0, 0, 73, 69, 78, 68, 174, 66, 96, 130,
 ];
 
-/// Records `task`'s expert in `style` as a demo whose frames are 1x1 placeholders
+/// Records `task`'s expert in `style` as a demo (with its annotations) whose frames are 1x1 placeholders
 /// ([`PLACEHOLDER_PNG`]): for consumers of the data rather than the images (the built-in
 /// provider, benchmarks, tests). Its frames do not match the camera, so written out it is
 /// not a valid demo file; render real frames for that (the CLI does).
@@ -310,7 +301,7 @@ pub fn record_without_images(
     seed: u64,
     style: &Style,
     fps: f64,
-) -> Result<Demo, RecordError> {
+) -> Result<DemoFile, RecordError> {
     let rec = record(task, seed, style)?;
     let d = draft(task, &rec, fps);
     let n = d.frame_samples.len();

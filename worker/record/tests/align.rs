@@ -28,10 +28,10 @@ fn every_action_is_found_in_a_styled_demo() {
             let rec = record(&task, seed, &Style::human()).unwrap();
             let d = draft(&task, &rec, 1.0);
             let frames = vec![Vec::new(); d.frame_samples.len()];
-            let demo = d.finish(frames).unwrap();
+            let demo::DemoFile { demo, annotations } = d.finish(frames).unwrap();
             let segments =
                 align(&demo, &task.scenario.scene, &execution, &Weights::default()).unwrap();
-            let truth = &demo.meta.source.steps;
+            let truth = &annotations.steps;
             assert_eq!(segments.len(), truth.len());
             for (s, t) in segments.iter().zip(truth) {
                 assert_eq!(s.step, t.step);
@@ -79,16 +79,14 @@ fn a_reordered_plan_still_finds_its_steps() {
     let rec = record(&task, 0, &Style::human()).unwrap();
     let d = draft(&task, &rec, 1.0);
     let frames = vec![Vec::new(); d.frame_samples.len()];
-    let demo = d.finish(frames).unwrap();
+    let demo::DemoFile { demo, annotations } = d.finish(frames).unwrap();
     let segments = align(&demo, &task.scenario.scene, &execution, &Weights::default()).unwrap();
     let counted: Vec<_> =
         segments.iter().filter(|s| s.cost_per_sample <= demo::align::MAX_MATCH_COST).collect();
     assert!(counted.len() >= 17, "{} of {} steps matched", counted.len(), segments.len());
     assert!(counted.iter().any(|s| s.tail_from.is_some()), "no step was found by its second half");
     for s in counted {
-        let on_same_step = demo
-            .meta
-            .source
+        let on_same_step = annotations
             .steps
             .iter()
             .any(|t| t.step == s.step && s.demo[0] <= t.end + 30 && s.demo[1] + 30 >= t.start);

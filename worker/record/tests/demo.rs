@@ -6,9 +6,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use demo::archive::{unzip, zip};
-use demo::format::Demo;
 use demo::write::to_files;
-use demo::{Files, Reason, read_demo};
+use demo::{DemoFile, Files, Reason, read_demo};
 use grading::{Task, builtin_task, builtin_tasks};
 use record::draft;
 use record::{Style, record};
@@ -18,7 +17,7 @@ fn png(task: &Task) -> Vec<u8> {
     render::Image::filled(c.width_px, c.height_px, [40, 40, 40, 255]).to_png().unwrap()
 }
 
-fn demo_of(task: &Task, seed: u64, fps: f64) -> Demo {
+fn demo_of(task: &Task, seed: u64, fps: f64) -> DemoFile {
     let rec = record(task, seed, &Style::human()).unwrap();
     let d = draft(task, &rec, fps);
     let frames = vec![png(task); d.frame_samples.len()];
@@ -69,7 +68,7 @@ fn every_task_records_with_a_human_style() {
 #[test]
 fn keyframes_mark_grasps_releases_and_moving_objects() {
     let task = builtin_task("oil-cap").unwrap();
-    let demo = demo_of(&task, 1, 5.0);
+    let demo = demo_of(&task, 1, 5.0).demo;
     let reasons: Vec<&Reason> = demo.meta.keyframes.iter().map(|k| &k.reason).collect();
     let count = |r: &Reason| reasons.iter().filter(|x| **x == r).count();
     // Grasp, unscrew, place (opens), grasp again, screw: two closes, at least one open.
@@ -89,7 +88,8 @@ fn keyframes_mark_grasps_releases_and_moving_objects() {
 fn a_demo_survives_files_and_zip() {
     let task = builtin_task("check-oil").unwrap();
     let demo = demo_of(&task, 2, 2.0);
-    let files = to_files(&demo).unwrap();
+    assert!(!demo.annotations.is_empty());
+    let files = to_files(&demo.demo, &demo.annotations).unwrap();
     assert_eq!(read_demo(&files).unwrap(), demo);
     let zipped = zip(&files).unwrap();
     assert_eq!(read_demo(&unzip(&zipped).unwrap()).unwrap(), demo);
@@ -101,7 +101,8 @@ fn a_demo_survives_files_and_zip() {
 /// The files of a small valid demo, to break in one place at a time.
 fn small() -> Files {
     let task = builtin_task("check-oil").unwrap();
-    to_files(&demo_of(&task, 3, 1.0)).unwrap()
+    let DemoFile { demo, annotations } = demo_of(&task, 3, 1.0);
+    to_files(&demo, &annotations).unwrap()
 }
 
 fn edit_meta(files: &mut Files, f: impl FnOnce(&mut serde_json::Value)) {

@@ -22,15 +22,15 @@ fn a_recorded_demo_round_trips_and_aligns() {
     let d = draft(&task, &rec, 1.0);
     let png = render::Image::filled(512, 384, [40, 40, 40, 255]).to_png().unwrap();
     let frames = vec![png; d.frame_samples.len()];
-    let demo = d.finish(frames).unwrap();
-    assert!(!demo.meta.keyframes.is_empty());
-    let files = to_files(&demo).unwrap();
-    assert_eq!(read_demo(&unzip(&zip(&files).unwrap()).unwrap()).unwrap(), demo);
+    let file = d.finish(frames).unwrap();
+    assert!(!file.demo.meta.keyframes.is_empty());
+    let files = to_files(&file.demo, &file.annotations).unwrap();
+    assert_eq!(read_demo(&unzip(&zip(&files).unwrap()).unwrap()).unwrap(), file);
+    let demo = &file.demo;
     let execution = task.scenario.execute(&task.expert_steps().unwrap()).unwrap();
-    let segments =
-        align(&demo, &task.scenario.scene, &execution, &dtw::Weights::default()).unwrap();
-    for (s, t) in segments.iter().zip(&demo.meta.source.steps) {
-        assert!(boundary_error_s(&demo, s.demo, [t.start, t.end]) <= 1.5, "{s:?} vs {t:?}");
+    let segments = align(demo, &task.scenario.scene, &execution, &dtw::Weights::default()).unwrap();
+    for (s, t) in segments.iter().zip(&file.annotations.steps) {
+        assert!(boundary_error_s(demo, s.demo, [t.start, t.end]) <= 1.5, "{s:?} vs {t:?}");
     }
 }
 

@@ -134,7 +134,7 @@ impl DtwWorkload {
 #[wasm_bindgen]
 pub struct OfflineRun {
     task: grading::Task,
-    demo: demo::Demo,
+    demo: demo::DemoFile,
 }
 
 #[wasm_bindgen]
@@ -151,8 +151,8 @@ impl OfflineRun {
 
     /// Runs the pipeline: `{"plan", "stopped", "events", "record_bytes"}`.
     pub fn run(&self) -> String {
-        let input = pipeline::Input::new(&self.demo, Some(&self.task.scenario));
-        let provider = pipeline::BuiltinProvider::new();
+        let input = pipeline::Input::new(&self.demo.demo, Some(&self.task.scenario));
+        let provider = pipeline::BuiltinProvider::new(self.demo.annotations.clone());
         let Some(record) = pipeline::run::at_once(&input, &provider, &pipeline::Config::default())
         else {
             return serde_json::json!({ "error": "the built-in provider waited" }).to_string();
