@@ -9,9 +9,9 @@ use demo::{Demo, DemoFile};
 use record::Style;
 
 use crate::check::plural;
+use crate::edge::CliRenderer;
 use crate::exit;
 use crate::output::{errln, outln};
-use crate::render_frame::{Frames, render_error};
 use crate::sim_inputs;
 
 /// `pddl-art demo`: record and check demonstrations.
@@ -105,21 +105,24 @@ pub fn record_demo(
         errln!("error: --fps must be in (0, 30] (the trajectory is sampled at 30 Hz), not {fps}");
         return Err(exit::USAGE);
     }
-    let rec = record::record(task, seed, &style).map_err(|e| {
-        errln!("error: {e}");
-        exit::INTERNAL
-    })?;
-    let draft = record::draft(task, &rec, fps);
-    let mut frames = Frames::new(&task.scenario.scene)?;
-    let mut pngs = Vec::with_capacity(draft.frame_samples.len());
-    for &k in &draft.frame_samples {
-        let Some(sample) = rec.samples.get(k) else { return Err(exit::INTERNAL) };
-        pngs.push(frames.png(sample).map_err(|e| render_error(&e))?);
+    let renderer = CliRenderer::new()?;
+    // The CLI's renderer answers at once: the recording needs no executor.
+    let recorded = pipeline::run::ready::now(engine::record_task(
+        task,
+        seed,
+        &style,
+        fps,
+        &renderer,
+        &mut |_| {},
+    ));
+    match recorded {
+        Some(Ok(file)) => Ok(file),
+        Some(Err(e)) => Err(crate::edge::engine_error(&e, task.id())),
+        None => {
+            errln!("error: the renderer waited (a bug in pddl-art)");
+            Err(exit::INTERNAL)
+        }
     }
-    draft.finish(pngs).map_err(|e| {
-        errln!("error: {e}");
-        exit::INTERNAL
-    })
 }
 
 fn check(path: &Path, json: bool) -> u8 {

@@ -10,7 +10,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use evaluate::{EvalMethod, Score, trial};
-use pipeline::{FrameRef, FrameSource, Input};
+use pipeline::Input;
 
 use crate::exit;
 use crate::output::{errln, outln};
@@ -33,19 +33,6 @@ pub struct EvalArgs {
     pub jobs: usize,
     /// Correction rounds per check.
     pub rounds: usize,
-}
-
-/// Demo frames from the demo (none for execution states: the bench renders nothing for
-/// the built-in provider, which does not look at images).
-struct DemoFrames<'a>(&'a demo::Demo);
-
-impl FrameSource for DemoFrames<'_> {
-    fn png(&self, frame: FrameRef, _execution: Option<&sim::Execution>) -> Option<Vec<u8>> {
-        match frame {
-            FrameRef::Demo { index, .. } => self.0.frames.get(index).map(|f| f.png.clone()),
-            FrameRef::Execution { .. } => None,
-        }
-    }
 }
 
 #[derive(serde::Serialize)]
@@ -115,9 +102,7 @@ pub fn run(args: &EvalArgs) -> u8 {
         }
         out
     };
-    if let Err((code, e)) = crate::providers::provider(&args.provider, args.base_url.as_deref(), 0)
-    {
-        errln!("error: {e}");
+    if let Err(code) = crate::edge::provider_inputs(&args.provider, args.base_url.as_deref()) {
         return code;
     }
     let render = !args.provider.starts_with("builtin") && !args.provider.starts_with("scripted:");
@@ -150,21 +135,22 @@ pub fn run(args: &EvalArgs) -> u8 {
                             continue;
                         }
                     };
-                    let provider = match crate::providers::provider(
-                        &args.provider,
-                        args.base_url.as_deref(),
-                        k as u64,
-                    ) {
-                        Ok(p) => p.with_annotations(&file.annotations),
-                        Err((_, e)) => {
-                            if let Ok(mut errs) = errors.lock() {
-                                errs.push(e);
-                            }
-                            break;
+                    let prepared =
+                        crate::edge::provider_inputs(&args.provider, args.base_url.as_deref())
+                            .ok()
+                            .and_then(|(spec, inputs)| {
+                                engine::prepare_provider(&spec, k as u64, inputs).ok()
+                            });
+                    let Some(prepared) = prepared else {
+                        if let Ok(mut errs) = errors.lock() {
+                            errs.push(format!("the provider `{}` failed", args.provider));
                         }
+                        break;
                     };
+                    let provider = prepared.build(&file.annotations);
                     let input = Input::new(&file.demo, Some(&task.scenario));
-                    let frames = DemoFrames(&file.demo);
+                    // Demo frames; no execution frames (the bench renders none yet).
+                    let frames = engine::Frames { demo: &file.demo, scene: None, renderer: None };
                     for &m in &methods {
                         let t0 = Instant::now();
                         let result = runtime.block_on(trial(

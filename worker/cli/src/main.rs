@@ -4,12 +4,12 @@
 mod bench;
 mod check;
 mod demos;
+mod edge;
 mod evaluation;
 mod exit;
 mod files;
 mod output;
 mod plan;
-mod providers;
 mod render_frame;
 mod run_cmd;
 mod segments;

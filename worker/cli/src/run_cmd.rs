@@ -3,17 +3,15 @@
 //! run record `run.json` to DIR (and, for a built-in task, the demo it recorded).
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::Arc;
 
-use pipeline::event::Event;
-use pipeline::{
-    CancelToken, Config, FrameRef, FrameSource, Input, Method, PddlPair, Provider, TaskText,
-};
+use engine::{Progress, ProviderSpec, Renderer, RunRequest, Source};
+use pipeline::{CancelToken, Config, Event, Method, PddlPair};
 
+use crate::edge;
 use crate::exit;
 use crate::files::read;
 use crate::output::{errln, outln};
-use crate::render_frame::Frames;
 use crate::sim_inputs;
 
 /// `pddl-art run`.
@@ -56,27 +54,8 @@ pub struct RunArgs {
     events: bool,
 }
 
-/// Demo frames from the demo; execution frames rendered on demand.
-struct CliFrames<'a> {
-    demo: &'a demo::Demo,
-    renderer: Option<Mutex<Frames<'a>>>,
-}
-
-impl FrameSource for CliFrames<'_> {
-    fn png(&self, frame: FrameRef, execution: Option<&sim::Execution>) -> Option<Vec<u8>> {
-        match frame {
-            FrameRef::Demo { index, .. } => self.demo.frames.get(index).map(|f| f.png.clone()),
-            FrameRef::Execution { sample } => {
-                let s = execution?.samples.get(sample)?;
-                let mut r = self.renderer.as_ref()?.lock().ok()?;
-                r.png(s).ok()
-            }
-        }
-    }
-}
-
 fn progress(e: &Event) {
-    use pipeline::event::Event as E;
+    use pipeline::run::event::Event as E;
     match e {
         E::StageStarted { stage } => errln!("[{stage:?}] started"),
         E::StageFinished { stage, passed, note, not_run } => {
@@ -109,8 +88,8 @@ fn progress(e: &Event) {
         E::Asked {
             question:
                 pipeline::Question::Nl2Plan {
-                    nl2plan: pipeline::nl2plan::Nl2PlanStage::Action { action },
-                    step: pipeline::nl2plan::Nl2PlanStep::Draft,
+                    nl2plan: pipeline::baselines::nl2plan::Nl2PlanStage::Action { action },
+                    step: pipeline::baselines::nl2plan::Nl2PlanStep::Draft,
                     ..
                 },
             ..
@@ -138,63 +117,38 @@ pub fn run(args: RunArgs) -> u8 {
         errln!("error: no method `{}` (methods: {})", args.method, names.join(", "));
         return exit::USAGE;
     };
-    if method == Method::Nl2Plan && args.start_from.is_some() {
-        errln!(
-            "error: --start-from checks your draft with PDDL-ART's stages; NL2PLAN builds its own files (use --method pddl-art or stage1)"
-        );
-        return exit::USAGE;
-    }
-    if method == Method::Nl2Plan && args.provider.starts_with("builtin") {
-        errln!("error: {}", pipeline::builtin::NL2PLAN_DECLINED);
-        return exit::USAGE;
-    }
-    let chosen =
-        match crate::providers::provider(&args.provider, args.base_url.as_deref(), args.seed) {
-            Ok(p) => p,
-            Err((code, message)) => {
-                errln!("error: {message}");
-                return code;
-            }
-        };
-    // The demo (its annotations apart), and the simulated task to execute plans in.
-    let from_task = grading::builtin_task(&args.source).is_ok();
-    let mut rendered = true;
-    let (file, task) = if from_task {
-        let task = match sim_inputs::task(&args.source) {
-            Ok(t) => t,
-            Err(code) => return code,
-        };
-        match crate::demos::record_demo(&task, args.seed, "human", 5.0) {
-            Ok(d) => (d, Some(task)),
-            // The built-in provider reads the demo's data, not its images: without a
-            // graphics adapter it still runs, and the demo (whose frames would be
-            // placeholders) is not written.
-            Err(exit::RENDER_FAILED) if args.provider.starts_with("builtin") => {
-                let style = record::Style::human();
-                match record::record_without_images(&task, args.seed, &style, 5.0) {
-                    Ok(d) => {
-                        errln!(
-                            "note: running without frames (the built-in provider does not need them); the demo is not written to the output folder"
-                        );
-                        rendered = false;
-                        (d, Some(task))
-                    }
-                    Err(e) => {
-                        errln!("error: {e}");
-                        return exit::INTERNAL;
-                    }
-                }
-            }
-            Err(code) => return code,
+    let config = Config { method, rounds_per_check: args.rounds, concurrency: args.concurrency };
+    let spec = match ProviderSpec::parse(&args.provider, args.base_url.is_some()) {
+        Ok(p) => p,
+        Err(e) => {
+            errln!("error: {e}");
+            return exit::USAGE;
         }
+    };
+    if let Err(e) = engine::check_request(method, &spec, args.start_from.is_some()) {
+        return edge::engine_error(&e, &args.source);
+    }
+    let (provider, inputs) = match edge::provider_inputs(&args.provider, args.base_url.as_deref()) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    // The demonstration: a built-in task is recorded (frames rendered here), a folder or zip
+    // is read.
+    let from_task = grading::builtin_task(&args.source).is_ok();
+    let source = if from_task {
+        Source::Task { id: args.source.clone(), seed: args.seed, style: "human".into(), fps: 5.0 }
     } else {
-        let file = match sim_inputs::demo(Path::new(&args.source)) {
-            Ok(d) => d,
-            Err(code) => return code,
-        };
-        let id = file.demo.meta.task.id.as_deref();
-        let task = id.and_then(|id| grading::builtin_task(id).ok());
-        (file, task)
+        match sim_inputs::demo_files(Path::new(&args.source)) {
+            Ok(files) => Source::Files(files),
+            Err(sim_inputs::FilesError::Io(e)) => {
+                errln!("error: {e}");
+                return exit::INPUT_IO;
+            }
+            Err(sim_inputs::FilesError::Archive(e)) => {
+                outln!("invalid demo: {e}");
+                return exit::DEMO_INVALID;
+            }
+        }
     };
     let start_from = match &args.start_from {
         Some(paths) if paths.len() == 2 => match (read(&paths[0]), read(&paths[1])) {
@@ -203,29 +157,21 @@ pub fn run(args: RunArgs) -> u8 {
         },
         _ => None,
     };
-    if let Err((code, message)) = crate::providers::check_demo(&args.provider, &file.annotations) {
-        errln!("error: {message}");
-        return code;
-    }
-    // The built-in providers learn from the annotations; the pipeline sees the demo alone.
-    let provider: Box<dyn Provider> = chosen.with_annotations(&file.annotations);
-    let demo = &file.demo;
-    let renderer = match task.as_ref() {
-        Some(t)
-            if !args.provider.starts_with("builtin") && !args.provider.starts_with("replay:") =>
-        {
-            match Frames::new(&t.scenario.scene) {
-                Ok(f) => Some(Mutex::new(f)),
+    // Frames: a recorded task's, and the execution's for a model. Without a graphics adapter
+    // a provider that does not look at images still runs.
+    let renderer: Option<Arc<dyn Renderer>> = if from_task || provider.needs_images() {
+        match edge::CliRenderer::try_new() {
+            Some(r) => Some(Arc::new(r)),
+            None if !provider.needs_images() => None,
+            None => match edge::CliRenderer::new() {
+                Ok(r) => Some(Arc::new(r)),
                 Err(code) => return code,
-            }
+            },
         }
-        _ => None,
+    } else {
+        None
     };
-    let frames = CliFrames { demo, renderer };
-    let task_text = TaskText::of_demo(demo);
-    let scenario = task.as_ref().map(|t| &t.scenario);
-    let input = Input { task: task_text, demo, scenario, start_from };
-    let config = Config { method, rounds_per_check: args.rounds, concurrency: args.concurrency };
+    let request = RunRequest { source, provider, config, seed: args.seed, start_from };
     let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
         Ok(r) => r,
         Err(e) => {
@@ -233,24 +179,25 @@ pub fn run(args: RunArgs) -> u8 {
             return exit::INTERNAL;
         }
     };
-    errln!("pddl-art run: {} with {} ({})", args.source, provider.label(), method.name());
-    let events = args.events;
-    let mut sink = move |e: &Event| {
-        if events {
-            outln!("{}", serde_json::to_string(e).unwrap_or_default());
-        } else {
-            progress(e);
+    let (events, shown) = (args.events, args.source.clone());
+    let mut sink = move |p: Progress<'_>| match p {
+        Progress::Note(n) => errln!("note: {n}"),
+        Progress::Started { provider, method } => {
+            errln!("pddl-art run: {shown} with {provider} ({method})")
         }
+        Progress::Event(e) if events => outln!("{}", serde_json::to_string(e).unwrap_or_default()),
+        Progress::Event(e) => progress(e),
+        Progress::Recording { .. } | Progress::Rendering { .. } => {}
     };
-    let record = runtime.block_on(pipeline::run(
-        &input,
-        provider.as_ref(),
-        &frames,
-        &config,
-        &CancelToken::new(),
-        &mut sink,
-    ));
-    if let Err(e) = write_outputs(&args.out, &record, (from_task && rendered).then_some(&file)) {
+    let run =
+        runtime.block_on(engine::run(&request, renderer, inputs, &mut sink, &CancelToken::new()));
+    let output = match run {
+        Ok(o) => o,
+        Err(e) => return edge::engine_error(&e, &args.source),
+    };
+    let record = output.record;
+    let demo = output.loaded.recorded_with_frames.then_some(&output.loaded);
+    if let Err(e) = write_outputs(&args.out, &record, demo) {
         errln!("error: {e}");
         return exit::INPUT_IO;
     }
@@ -280,7 +227,7 @@ pub fn run(args: RunArgs) -> u8 {
 fn write_outputs(
     dir: &Path,
     record: &pipeline::RunRecord,
-    demo: Option<&demo::DemoFile>,
+    demo: Option<&engine::Loaded>,
 ) -> Result<(), String> {
     let w = |name: &str, text: &str| {
         let p = dir.join(name);

@@ -152,7 +152,7 @@ fn a_scripted_nl2plan_run_builds_its_files_and_plans() {
     ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(0), "{stderr}");
-    assert!(stderr.contains("[Nl2PlanActionConstruction] started"), "{stderr}");
+    assert!(stderr.contains("[Nl2PlanAction] started"), "{stderr}");
     assert!(stderr.contains("  action `pour`"), "{stderr}");
     assert!(stderr.contains("  issues: the action `pour` is missing"), "{stderr}");
     let plan = std::fs::read_to_string(out.join("plan")).unwrap();

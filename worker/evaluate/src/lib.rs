@@ -12,14 +12,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use pipeline::cancel::CancelToken;
-use pipeline::event::Event;
-use pipeline::provider::{Context, FrameSource, Provider, ProviderError};
+use pipeline::checks::tools::Tools;
+use pipeline::providers::{Context, FrameSource, Provider, ProviderError};
 use pipeline::question::{Question, keyframes};
-use pipeline::record::{Method, RunRecord};
 use pipeline::reply::parse_direct_plan;
+use pipeline::run::cancel::CancelToken;
+use pipeline::run::event::Event;
+use pipeline::run::record::{Method, RunRecord};
 use pipeline::run::{Config, Input, run};
-use pipeline::tools::Tools;
 
 /// A method of the evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

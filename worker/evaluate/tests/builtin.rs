@@ -7,12 +7,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use evaluate::{EvalMethod, judge, trial};
-use pipeline::event::{Event, Stage};
 use pipeline::run::at_once;
 use pipeline::{BuiltinProvider, Config, Input, NoFrames};
+use pipeline::{Event, Stage};
 
 fn block_on<F: Future>(future: F) -> F::Output {
-    pipeline::ready::now(future).expect("the provider answers at once")
+    pipeline::run::ready::now(future).expect("the provider answers at once")
 }
 
 #[test]

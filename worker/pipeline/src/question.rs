@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::nl2plan::{Known, Nl2PlanStage, Nl2PlanStep};
+use crate::baselines::nl2plan::{Known, Nl2PlanStage, Nl2PlanStep};
 
 /// A frame: of the demonstration (`frames/NNNNNN.png`) or of the current execution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -23,41 +23,6 @@ pub enum FrameRef {
         /// The execution sample.
         sample: usize,
     },
-}
-
-/// The check whose failure a correction answers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Check {
-    /// The parser and checker found errors.
-    Syntax,
-    /// The planner found no plan, or only the empty plan.
-    Feasibility,
-    /// The initial state does not match the first frame.
-    InitialState,
-    /// The plan does not do the described task.
-    PlanSemantics,
-    /// The plan failed when executed.
-    Execution,
-    /// A predicate of an action disagrees between demonstration and execution.
-    CrossValidation,
-    /// The previous reply could not be used (no PDDL in it).
-    Reply,
-}
-
-impl Check {
-    /// The check in words.
-    pub fn describe(self) -> &'static str {
-        match self {
-            Check::Syntax => "syntax check",
-            Check::Feasibility => "planning feasibility check",
-            Check::InitialState => "initial-state cross-check",
-            Check::PlanSemantics => "plan-vs-task check",
-            Check::Execution => "execution check",
-            Check::CrossValidation => "predicate cross-validation",
-            Check::Reply => "reply check",
-        }
-    }
 }
 
 /// The task as the user states it.
@@ -111,14 +76,15 @@ pub enum Question {
     Correct {
         /// The task.
         task: TaskText,
-        /// Which check failed.
-        check: Check,
+        /// Which check failed (its stage).
+        check: crate::run::stage::Stage,
         /// The current domain.
         domain: String,
         /// The current problem.
         problem: String,
-        /// What the check found, in words (diagnostics, planner verdict, mismatches...).
-        feedback: String,
+        /// What the check found (diagnostics, planner verdict, a refusal, mismatches...);
+        /// recorded as the words the model was shown.
+        feedback: crate::checks::feedback::Feedback,
         /// Frames that show the problem, if any.
         frames: Vec<FrameRef>,
     },
@@ -172,8 +138,9 @@ pub enum Question {
 }
 
 impl Question {
-    /// The stage's name, as prompt files and events call it.
-    pub fn stage(&self) -> &'static str {
+    /// The question's kind, as prompt files and scripted fixtures (their `stage` field) name
+    /// it: `generate`, `correct`, `evaluate_predicates`, `nl2plan_feedback`, ...
+    pub fn kind(&self) -> &'static str {
         match self {
             Question::DirectPlan { .. } => "direct_plan",
             Question::Generate { .. } => "generate",

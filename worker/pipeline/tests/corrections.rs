@@ -8,12 +8,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use demo::Demo;
-use pipeline::event::{Event, Stage};
-use pipeline::scripted::SCRIPTED_LABEL;
+use pipeline::providers::scripted::SCRIPTED_LABEL;
 use pipeline::{
-    CancelToken, Check, Config, Input, Method, NoFrames, ReplayProvider, RunRecord,
-    ScriptedProvider, TaskText, run,
+    CancelToken, Config, Input, Method, NoFrames, ReplayProvider, RunRecord, ScriptedProvider,
+    TaskText, run,
 };
+use pipeline::{Event, Stage};
 use record::Style;
 
 const DOMAIN: &str = include_str!("../../../assets/pddl/engine/domain.pddl");
@@ -27,7 +27,7 @@ const EXPERT: [&str; 5] = [
 ];
 
 fn block_on<F: Future>(future: F) -> F::Output {
-    pipeline::ready::now(future).expect("the provider answers at once")
+    run::ready::now(future).expect("the provider answers at once")
 }
 
 fn fenced(domain: &str, problem: &str) -> String {
@@ -82,7 +82,7 @@ fn clean_checks() -> Vec<(&'static str, String)> {
     r
 }
 
-fn corrections(r: &RunRecord) -> Vec<Check> {
+fn corrections(r: &RunRecord) -> Vec<Stage> {
     r.events
         .iter()
         .filter_map(|e| if let Event::Correction { check, .. } = e { Some(*check) } else { None })
@@ -152,7 +152,7 @@ fn a_syntax_error_is_corrected_from_the_diagnostics() {
     replies.extend(clean_checks());
     let (r, left) = go(&f, replies, &Config::default());
     assert_eq!(left, 0);
-    assert_eq!(corrections(&r), [Check::Syntax]);
+    assert_eq!(corrections(&r), [Stage::Syntax]);
     let feedback = r
         .events
         .iter()
@@ -165,17 +165,17 @@ fn a_syntax_error_is_corrected_from_the_diagnostics() {
         .unwrap();
     // Lines count from the `(define` the reply held.
     assert!(
-        feedback.contains("domain.pddl:54:14: error: undeclared predicate `inspectd`"),
+        feedback.text().contains("domain.pddl:54:14: error: undeclared predicate `inspectd`"),
         "{feedback}"
     );
-    assert!(feedback.contains("inspectd"), "{feedback}");
+    assert!(feedback.text().contains("inspectd"), "{feedback}");
     // The new version records what it corrects and its diff.
     let v1 = r.events.iter().find_map(|e| match e {
         Event::Version { version } if version.number == 1 => Some(version.clone()),
         _ => None,
     });
     let v1 = v1.unwrap();
-    assert_eq!(v1.corrects, Some(Check::Syntax));
+    assert_eq!(v1.corrects, Some(Stage::Syntax));
     assert_eq!(v1.diff.len(), 2);
     assert_eq!(r.result.plan, expert());
 }
@@ -189,7 +189,7 @@ fn an_unsolvable_draft_is_corrected_from_the_planner_verdict() {
     let mut replies = vec![("generate", fenced(&broken, PROBLEM)), ("correct", good())];
     replies.extend(clean_checks());
     let (r, _) = go(&f, replies, &Config::default());
-    assert_eq!(corrections(&r), [Check::Feasibility]);
+    assert_eq!(corrections(&r), [Stage::Feasibility]);
     let feedback = correct_feedback(&r, 0);
     assert!(feedback.starts_with("The planner found no plan (⊥): unsolvable"), "{feedback}");
     assert_eq!(r.result.plan, expert());
@@ -206,7 +206,7 @@ fn a_trivial_goal_is_an_error() {
     let mut replies = vec![("generate", fenced(DOMAIN, &trivial)), ("correct", good())];
     replies.extend(clean_checks());
     let (r, _) = go(&f, replies, &Config::default());
-    assert_eq!(corrections(&r), [Check::Feasibility]);
+    assert_eq!(corrections(&r), [Stage::Feasibility]);
     assert!(correct_feedback(&r, 0).starts_with("The planner returned the empty plan"));
     assert_eq!(r.result.plan, expert());
 }
@@ -216,7 +216,7 @@ fn correct_feedback(r: &RunRecord, k: usize) -> String {
         .iter()
         .filter_map(|e| match e {
             Event::Asked { question: pipeline::Question::Correct { feedback, .. }, .. } => {
-                Some(feedback.clone())
+                Some(feedback.text())
             }
             _ => None,
         })
@@ -240,7 +240,7 @@ fn cross_check_mismatches_are_corrected() {
     replies.extend((0..5).map(|_| ("evaluate_predicates", OK.to_string())));
     let (r, left) = go(&f, replies, &Config::default());
     assert_eq!(left, 0);
-    assert_eq!(corrections(&r), [Check::InitialState, Check::PlanSemantics]);
+    assert_eq!(corrections(&r), [Stage::InitialState, Stage::PlanSemantics]);
     assert!(correct_feedback(&r, 0).contains("(hand-empty) is true in the first frame"));
     assert!(correct_feedback(&r, 1).contains("the dipstick is never inspected"));
 }
@@ -261,7 +261,7 @@ fn an_execution_failure_is_corrected_with_the_prefix_and_reason() {
     replies.extend((0..5).map(|_| ("evaluate_predicates", OK.to_string())));
     let (r, left) = go(&f, replies, &Config::default());
     assert_eq!(left, 0);
-    assert_eq!(corrections(&r), [Check::Execution]);
+    assert_eq!(corrections(&r), [Stage::Execution]);
     let feedback = correct_feedback(&r, 0);
     assert!(feedback.starts_with("Executing the plan on the robot failed at step 1 of 4, `(grasp dipstick)`: the gripper is not at `dipstick`: move to it first."), "{feedback}");
     assert!(
@@ -287,7 +287,7 @@ fn a_predicate_mismatch_is_corrected_and_ends_the_run() {
     // One question at a time, as the paper's loop: nothing is asked after the mismatch.
     let (r, left) = go(&f, replies, &Config { concurrency: 1, ..Config::default() });
     assert_eq!(left, 0);
-    assert_eq!(corrections(&r), [Check::CrossValidation]);
+    assert_eq!(corrections(&r), [Stage::CrossValidation]);
     let feedback = correct_feedback(&r, 0);
     assert!(feedback.starts_with("Cross-validating step 2, `(grasp dipstick)`"), "{feedback}");
     assert!(feedback.contains("The steps before it: (move_to dipstick)."), "{feedback}");
@@ -377,7 +377,7 @@ fn predicate_evaluations_run_concurrently_bounded_and_in_step_order() {
         let r = spin(run(&input, &provider, &NoFrames, &config, &CancelToken::new(), &mut |_| {}));
         assert_eq!(provider.inner.remaining(), 0, "concurrency {concurrency}");
         assert_eq!(most.load(std::sync::atomic::Ordering::SeqCst), concurrency.min(5));
-        assert_eq!(corrections(&r), [Check::CrossValidation], "concurrency {concurrency}");
+        assert_eq!(corrections(&r), [Stage::CrossValidation], "concurrency {concurrency}");
         assert!(correct_feedback(&r, 0).starts_with("Cross-validating step 2,"));
         // Asked in step order, whatever finished first; verdicts stop at the mismatch.
         let steps: Vec<usize> = r
@@ -414,7 +414,7 @@ fn an_unusable_reply_is_recorded_and_retried() {
     replies.extend(clean_checks());
     let (r, left) = go(&f, replies, &Config::default());
     assert_eq!(left, 0);
-    assert_eq!(corrections(&r), [Check::Reply]);
+    assert_eq!(corrections(&r), [Stage::Generate]);
     let reason = r.events.iter().find_map(|e| {
         if let Event::UnusableReply { reason } = e { Some(reason.clone()) } else { None }
     });
@@ -535,7 +535,7 @@ fn a_users_own_draft_is_checked_instead_of_generated() {
         &mut |_| {},
     ));
     assert_eq!(provider.remaining(), 0);
-    assert_eq!(corrections(&r), [Check::Syntax]);
+    assert_eq!(corrections(&r), [Stage::Syntax]);
     assert!(
         !r.events.iter().any(|e| matches!(
             e,

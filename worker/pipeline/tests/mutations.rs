@@ -12,13 +12,13 @@ use std::future::Future;
 use std::task::{Context as TaskContext, Poll, Waker};
 
 use demo::{Annotations, Demo, DemoFile};
-use pipeline::event::Event;
-use pipeline::mutation::{self, Operator};
+use pipeline::mistakes::mutation::{self, Operator};
 use pipeline::reply::extract_pddl;
 use pipeline::{
-    CancelToken, Check, Config, Input, MistakesProvider, NoFrames, PddlPair, Provider, Question,
+    CancelToken, Config, Input, MistakesProvider, NoFrames, PddlPair, Provider, Question,
     RunRecord, TaskText, run,
 };
+use pipeline::{Event, Stage};
 use record::Style;
 
 /// Runs a future whose awaits are all ready (the built-in providers never wait).
@@ -74,7 +74,7 @@ fn go(f: &Fixture, provider: &dyn Provider) -> RunRecord {
 }
 
 /// The check that asked for the first correction.
-fn caught_by(r: &RunRecord) -> Option<Check> {
+fn caught_by(r: &RunRecord) -> Option<Stage> {
     r.events
         .iter()
         .find_map(|e| if let Event::Correction { check, .. } = e { Some(*check) } else { None })
@@ -97,16 +97,11 @@ fn repaired(f: &Fixture, r: &RunRecord) -> bool {
     f.task.run(&steps).is_ok_and(|g| g.execution.failure.is_none() && g.success.success)
 }
 
-fn stage(check: Option<Check>) -> &'static str {
+fn stage(check: Option<Stage>) -> &'static str {
     match check {
         None => "none",
-        Some(Check::Syntax) => "syntax",
-        Some(Check::Feasibility) => "feasibility",
-        Some(Check::InitialState) => "initial_state",
-        Some(Check::PlanSemantics) => "plan_semantics",
-        Some(Check::Execution) => "execution",
-        Some(Check::CrossValidation) => "cross_validation",
-        Some(Check::Reply) => "reply",
+        Some(Stage::Generate) => "reply",
+        Some(s) => s.name(),
     }
 }
 
@@ -148,7 +143,7 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     let scene = Some(&f.task.scenario.scene);
     let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
     let mut tools =
-        pipeline::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
+        pipeline::checks::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
     let mut ask = |q: &Question| block_on(provider.ask(q, &mut tools, context)).unwrap().text;
     let draft = ask(&Question::Generate {
         task: task_text(&f),
@@ -167,11 +162,11 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
         check,
         domain: mutated.domain.clone(),
         problem: mutated.problem.clone(),
-        feedback,
+        feedback: pipeline::Feedback::Recorded(feedback),
         frames: Vec::new(),
     };
     // Feedback that does not point at the mistake: the files come back unchanged.
-    let reply = ask(&correct(Check::Feasibility, "The planner returned the empty plan.".into()));
+    let reply = ask(&correct(Stage::Feasibility, "The planner returned the empty plan.".into()));
     assert!(
         reply.starts_with(
             "Simulated correction: nothing in the planning feasibility check feedback"
@@ -180,9 +175,9 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     );
     assert_eq!(extract_pddl(&reply, None).unwrap(), mutated);
     // The checker's own report names the misspelt predicate: the mistake is undone exactly.
-    let report = pipeline::syntax::check(&mutated);
+    let report = pipeline::checks::syntax::check(&mutated);
     assert!(!report.ok);
-    let reply = ask(&correct(Check::Syntax, report.rendered.clone()));
+    let reply = ask(&correct(Stage::Syntax, report.rendered.clone()));
     assert!(reply.contains("names the undeclared predicate"), "{reply}");
     assert_eq!(extract_pddl(&reply, None).unwrap(), f.induced);
     assert!(provider.pending().is_empty());
@@ -199,8 +194,12 @@ fn a_seed_chooses_among_the_operators_that_apply() {
     let mut seen = std::collections::BTreeSet::new();
     for seed in 0..16 {
         let provider = MistakesProvider::new(seed, f.annotations.clone());
-        let mut tools =
-            pipeline::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
+        let mut tools = pipeline::checks::tools::Tools {
+            demo: &f.demo,
+            execution: None,
+            scene,
+            symbolic: None,
+        };
         let draft = block_on(provider.ask(&generate, &mut tools, context)).unwrap().text;
         let m = provider.injected();
         assert_eq!(m.len(), 1);
@@ -215,7 +214,7 @@ fn a_seed_chooses_among_the_operators_that_apply() {
 
 /// One cell of the study.
 struct Cell {
-    caught: Option<Check>,
+    caught: Option<Stage>,
     repaired: bool,
     /// Whether the provider undid its mistake (from the feedback).
     undone: bool,
@@ -306,9 +305,9 @@ fn mutation_study() {
             );
             match op {
                 Operator::SyntaxSlip | Operator::UndeclaredPredicate | Operator::WrongArity => {
-                    assert_eq!(c.caught, Some(Check::Syntax), "{what}");
+                    assert_eq!(c.caught, Some(Stage::Syntax), "{what}");
                 }
-                Operator::TrivialGoal => assert_eq!(c.caught, Some(Check::Feasibility), "{what}"),
+                Operator::TrivialGoal => assert_eq!(c.caught, Some(Stage::Feasibility), "{what}"),
                 _ => {}
             }
             // Whatever is caught is undone from the feedback, and a mistake no check catches

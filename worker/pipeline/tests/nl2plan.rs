@@ -8,12 +8,12 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use demo::Demo;
-use pipeline::event::{Event, Stage};
-use pipeline::nl2plan::{ITERATIONS, Nl2PlanStage, Nl2PlanStep};
+use pipeline::baselines::nl2plan::{ITERATIONS, Nl2PlanStage, Nl2PlanStep};
 use pipeline::{
     CancelToken, Config, Input, Method, NoFrames, Question, ReplayProvider, RunRecord,
     ScriptedProvider, run,
 };
+use pipeline::{Event, Stage};
 
 const OK: &str = "{\"mismatches\": []}";
 const ACTIONS: [&str; 10] = [
@@ -22,7 +22,7 @@ const ACTIONS: [&str; 10] = [
 ];
 
 fn block_on<F: Future>(future: F) -> F::Output {
-    pipeline::ready::now(future).expect("the provider answers at once")
+    run::ready::now(future).expect("the provider answers at once")
 }
 
 fn fixture() -> (grading::Task, Demo) {
@@ -175,7 +175,7 @@ fn nl2plan_builds_the_files_stage_by_stage_and_plans_on_them() {
         Stage::Nl2PlanTypes,
         Stage::Nl2PlanHierarchy,
         Stage::Nl2PlanActions,
-        Stage::Nl2PlanActionConstruction,
+        Stage::Nl2PlanAction,
         Stage::Nl2PlanTask,
         Stage::Syntax,
         Stage::Feasibility,

@@ -10,10 +10,10 @@
 mod common;
 
 use demo::Annotations;
-use pipeline::cross_validation::MAX_MATCH_COST;
-use pipeline::event::{Event, Stage};
+use pipeline::checks::cross_validation::MAX_MATCH_COST;
 use pipeline::run::at_once;
 use pipeline::{BuiltinProvider, Config, Input, Method, MistakesProvider, Provider, Question};
+use pipeline::{Event, Stage};
 
 /// Seeds of the simulated-mistakes mode tried on every task.
 const MISTAKE_SEEDS: std::ops::Range<u64> = 0..3;

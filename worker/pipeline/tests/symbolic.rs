@@ -7,8 +7,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use pipeline::PddlPair;
-use pipeline::feasibility;
-use pipeline::symbolic::Symbolic;
+use pipeline::checks::feasibility;
+use pipeline::checks::symbolic::Symbolic;
 
 fn fixture(name: &str) -> PddlPair {
     let (domain, problem) = match name {

@@ -6,7 +6,7 @@
 #![cfg(not(target_arch = "wasm32"))] // Native tests.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use pipeline::event::Event;
+use pipeline::run::event::Event;
 use pipeline::{
     CancelToken, Config, FrameRef, FrameSource, Input, Method, TaskText, VlmProvider, run,
 };
@@ -17,15 +17,20 @@ const DOMAIN: &str = include_str!("../../../assets/pddl/engine/domain.pddl");
 const PROBLEM: &str = include_str!("../../../assets/pddl/engine/check-oil.pddl");
 
 fn block_on<F: Future>(future: F) -> F::Output {
-    pipeline::ready::now(future).expect("the provider answers at once")
+    run::ready::now(future).expect("the provider answers at once")
 }
 
 /// Demo frames as tiny PNGs; execution frames unavailable (no renderer in this test).
 struct Frames(Vec<u8>);
 
 impl FrameSource for Frames {
-    fn png(&self, frame: FrameRef, _execution: Option<&sim::Execution>) -> Option<Vec<u8>> {
-        matches!(frame, FrameRef::Demo { .. }).then(|| self.0.clone())
+    fn png<'a>(
+        &'a self,
+        frame: FrameRef,
+        _execution: Option<&'a sim::Execution>,
+    ) -> vlm::BoxFuture<'a, Option<Vec<u8>>> {
+        let png = matches!(frame, FrameRef::Demo { .. }).then(|| self.0.clone());
+        Box::pin(async move { png })
     }
 }
 

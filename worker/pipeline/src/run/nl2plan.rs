@@ -4,12 +4,13 @@
 //! corrections (NL2PLAN has none after planning).
 
 use super::{Runner, Stop};
-use crate::event::{Event, Stage};
-use crate::nl2plan::{
+use crate::baselines::nl2plan::{
     self, ActionDraft, DomainDraft, ITERATIONS, Known, Nl2PlanStage, Nl2PlanStep,
 };
 use crate::question::Question;
 use crate::reply::{PddlPair, extract_verdict};
+use crate::run::event::Event;
+use crate::run::stage::Stage;
 
 /// Reads a stage's reply: the value and the automatic checks' issues, or why it is unusable.
 type Read<'r, T> = dyn Fn(&str) -> Result<(T, Vec<String>), String> + 'r;
@@ -47,7 +48,7 @@ impl Runner<'_, '_> {
         let actions = self.finish(Stage::Nl2PlanActions, actions)?;
         let actions_text = named_text(&actions);
 
-        self.emit(Event::StageStarted { stage: Stage::Nl2PlanActionConstruction });
+        self.emit(Event::StageStarted { stage: Stage::Nl2PlanAction });
         for name in &task.actions {
             let mut known = domain.known();
             known.push(Known { name: "actions".into(), text: actions_text.clone() });
@@ -63,7 +64,7 @@ impl Runner<'_, '_> {
                 Some(action) => domain.add(action),
                 None => {
                     self.finished(
-                        Stage::Nl2PlanActionConstruction,
+                        Stage::Nl2PlanAction,
                         false,
                         format!("no usable schema for `{name}`"),
                     );
@@ -73,7 +74,7 @@ impl Runner<'_, '_> {
                 }
             }
         }
-        self.finished(Stage::Nl2PlanActionConstruction, true, "");
+        self.finished(Stage::Nl2PlanAction, true, "");
 
         self.emit(Event::StageStarted { stage: Stage::Nl2PlanTask });
         let domain_text = domain.text();
@@ -99,7 +100,11 @@ impl Runner<'_, '_> {
         }
         self.emit(Event::StageStarted { stage: Stage::Feasibility });
         let verdict = self.plan_latest()?;
-        self.finished(Stage::Feasibility, verdict.is_none(), verdict.unwrap_or_default());
+        self.finished(
+            Stage::Feasibility,
+            verdict.is_none(),
+            verdict.map(|f| f.text()).unwrap_or_default(),
+        );
         Ok(())
     }
 
@@ -112,7 +117,7 @@ impl Runner<'_, '_> {
             }
             None => {
                 self.finished(stage, false, "no usable answer");
-                Err(Stop::Reason(format!("NL2PLAN's {} gave no usable answer", describe(stage))))
+                Err(Stop::Reason(format!("NL2PLAN's {} gave no usable answer", stage.describe())))
             }
         }
     }
@@ -159,7 +164,7 @@ impl Runner<'_, '_> {
                 }
             }
             self.emit(Event::Verdict {
-                stage: stage_event(&stage),
+                stage: stage.stage(),
                 version: 0,
                 step: None,
                 mismatches: issues.clone(),
@@ -174,26 +179,6 @@ impl Runner<'_, '_> {
                 None => return Ok(value),
             }
         }
-    }
-}
-
-fn describe(stage: Stage) -> &'static str {
-    match stage {
-        Stage::Nl2PlanTypes => "type extraction",
-        Stage::Nl2PlanHierarchy => "hierarchy construction",
-        Stage::Nl2PlanActions => "action extraction",
-        Stage::Nl2PlanActionConstruction => "action construction",
-        _ => "task extraction",
-    }
-}
-
-fn stage_event(stage: &Nl2PlanStage) -> Stage {
-    match stage {
-        Nl2PlanStage::Types => Stage::Nl2PlanTypes,
-        Nl2PlanStage::Hierarchy => Stage::Nl2PlanHierarchy,
-        Nl2PlanStage::Actions => Stage::Nl2PlanActions,
-        Nl2PlanStage::Action { .. } => Stage::Nl2PlanActionConstruction,
-        Nl2PlanStage::Task => Stage::Nl2PlanTask,
     }
 }
 

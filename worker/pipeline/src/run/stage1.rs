@@ -3,9 +3,11 @@
 //! initial-state and plan-vs-task cross-checks answered by a verdict.
 
 use super::{AskFor, Runner, Stop};
-use crate::event::{Event, Stage};
-use crate::question::{Check, FrameRef, Question};
+use crate::checks::feedback::Feedback;
+use crate::question::{FrameRef, Question};
 use crate::reply::extract_verdict;
+use crate::run::event::Event;
+use crate::run::stage::Stage;
 
 impl Runner<'_, '_> {
     pub(super) async fn stage_syntax(&mut self) -> Result<(), Stop> {
@@ -21,17 +23,19 @@ impl Runner<'_, '_> {
                 self.finished(Stage::Syntax, false, "errors remain");
                 return Err(Stop::Reason("the files still have syntax errors".into()));
             }
-            let rendered = self
+            let feedback = self
                 .events
                 .iter()
                 .rev()
                 .find_map(|e| match e {
-                    Event::Syntax { report, .. } => Some(report.rendered.clone()),
+                    Event::Syntax { report, .. } => Some(Feedback::Syntax {
+                        diagnostics: report.diagnostics.clone(),
+                        rendered: report.rendered.clone(),
+                    }),
                     _ => None,
                 })
-                .unwrap_or_default();
-            let feedback = format!("The PDDL parser and checker report:\n{rendered}");
-            self.correct(Check::Syntax, round, feedback, Vec::new()).await?;
+                .unwrap_or(Feedback::Syntax { diagnostics: Vec::new(), rendered: String::new() });
+            self.correct(Stage::Syntax, round, feedback, Vec::new()).await?;
         }
     }
 
@@ -42,17 +46,17 @@ impl Runner<'_, '_> {
         while let Some(why) = feedback {
             round += 1;
             if round > self.config.rounds_per_check {
-                self.finished(Stage::Feasibility, false, why);
+                self.finished(Stage::Feasibility, false, why.text());
                 return Err(Stop::Reason("no plan".into()));
             }
-            if !self.correct(Check::Feasibility, round, why.clone(), Vec::new()).await? {
+            if !self.correct(Stage::Feasibility, round, why.clone(), Vec::new()).await? {
                 feedback = Some(why);
                 continue;
             }
             feedback = if self.check_syntax() {
                 self.plan_latest()?
             } else {
-                Some("the corrected files have syntax errors".into())
+                Some(Feedback::SyntaxAfterCorrection)
             };
         }
         self.finished(Stage::Feasibility, true, "");
@@ -60,12 +64,7 @@ impl Runner<'_, '_> {
     }
 
     /// A cross-check answered by a verdict: asks, corrects on mismatches, re-plans.
-    async fn verdict_stage(
-        &mut self,
-        stage: Stage,
-        check: Check,
-        make: &AskFor<Self>,
-    ) -> Result<(), Stop> {
+    async fn verdict_stage(&mut self, stage: Stage, make: &AskFor<Self>) -> Result<(), Stop> {
         self.emit(Event::StageStarted { stage });
         let mut round = 0;
         loop {
@@ -101,16 +100,12 @@ impl Runner<'_, '_> {
                 self.finished(stage, false, "mismatches remain");
                 return Ok(());
             }
-            let feedback = format!(
-                "The {} found these mismatches:\n- {}",
-                check.describe(),
-                mismatches.join("\n- ")
-            );
-            if self.correct(check, round, feedback, frames).await? && !self.recheck()? {
+            let feedback = Feedback::Mismatches { stage, mismatches };
+            if self.correct(stage, round, feedback, frames).await? && !self.recheck()? {
                 self.finished(stage, false, "the correction broke the files");
                 return Err(Stop::Reason(format!(
                     "the {} correction left no plan",
-                    check.describe()
+                    stage.describe()
                 )));
             }
             if round == self.config.rounds_per_check {
@@ -135,7 +130,7 @@ impl Runner<'_, '_> {
                 vec![frame],
             ))
         };
-        self.verdict_stage(Stage::InitialState, Check::InitialState, &make).await
+        self.verdict_stage(Stage::InitialState, &make).await
     }
 
     pub(super) async fn stage_plan_semantics(&mut self) -> Result<(), Stop> {
@@ -147,6 +142,6 @@ impl Runner<'_, '_> {
                 )
             })
         };
-        self.verdict_stage(Stage::PlanSemantics, Check::PlanSemantics, &make).await
+        self.verdict_stage(Stage::PlanSemantics, &make).await
     }
 }

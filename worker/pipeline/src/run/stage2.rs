@@ -4,18 +4,20 @@
 //! execution frames (several steps at once, bounded), the first mismatch corrected.
 
 use super::{Runner, Stop};
-use crate::cross_validation;
-use crate::event::{Event, Stage};
-use crate::execution;
-use crate::question::{Check, Question};
+use crate::checks::cross_validation;
+use crate::checks::execution;
+use crate::checks::feedback::Feedback;
+use crate::question::Question;
 use crate::reply::extract_verdict;
+use crate::run::event::Event;
+use crate::run::stage::Stage;
 
 impl Runner<'_, '_> {
-    fn execute(&mut self) -> Result<Option<String>, Stop> {
+    fn execute(&mut self) -> Result<Option<Feedback>, Stop> {
         let Some(task) = self.input.scenario else { return Ok(None) };
         match execution::check(task, &self.plan) {
             Ok((report, run)) => {
-                let feedback = (!report.ok).then(|| report.feedback.clone());
+                let feedback = report.typed_feedback(&self.plan);
                 let version = self.version();
                 self.emit(Event::Executed { version, plan: self.plan.clone(), report });
                 self.execution = Some(run);
@@ -42,7 +44,7 @@ impl Runner<'_, '_> {
                 self.finished(Stage::Execution, false, "the plan still fails");
                 return Ok(());
             }
-            if !self.correct(Check::Execution, round, why.clone(), Vec::new()).await? {
+            if !self.correct(Stage::Execution, round, why.clone(), Vec::new()).await? {
                 feedback = Some(why);
                 continue;
             }
@@ -156,13 +158,9 @@ impl Runner<'_, '_> {
                     continue;
                 };
                 let frames = vec![demo[0], demo[1], execution[0], execution[1]];
-                let prefix = self.plan.iter().take(k).cloned().collect::<Vec<_>>().join(" ");
-                let feedback = format!(
-                    "Cross-validating step {step}, `{action}`, against the demonstration found predicates whose values differ between the demonstration and the execution:\n- {}\nThe steps before it: {}.",
-                    mismatches.join("\n- "),
-                    if prefix.is_empty() { "none" } else { &prefix }
-                );
-                if self.correct(Check::CrossValidation, 1, feedback, frames).await?
+                let before = self.plan.iter().take(k).cloned().collect();
+                let feedback = Feedback::Predicates { step, action, mismatches, before };
+                if self.correct(Stage::CrossValidation, 1, feedback, frames).await?
                     && !self.recheck()?
                 {
                     self.finished(stage, false, "the correction left no plan");

@@ -4,6 +4,8 @@
 //! are the grading's, for evaluation, out of the pipeline's reach.)
 
 use serde::{Deserialize, Serialize};
+
+use crate::checks::feedback::Feedback;
 use sim::{Execution, Refusal, Scenario, Step};
 
 /// What executing the plan showed.
@@ -50,21 +52,17 @@ fn report(
     steps: Vec<sim::StepRecord>,
     failure: Option<sim::Failure>,
 ) -> ExecutionReport {
-    let feedback = match &failure {
-        None => String::new(),
-        Some(f) => {
-            let prefix: Vec<&str> =
-                plan.iter().take(f.step.saturating_sub(1)).map(String::as_str).collect();
-            format!(
-                "Executing the plan on the robot failed at step {} of {}, `{}`: {}.\nThe steps before it were executed successfully: {}.\nThe full plan was:\n{}",
-                f.step,
-                plan.len(),
-                f.action,
-                f.reason,
-                if prefix.is_empty() { "none".to_string() } else { prefix.join(" ") },
-                plan.join("\n")
-            )
-        }
-    };
+    let feedback = failure
+        .as_ref()
+        .map(|f| Feedback::Execution { failure: f.clone(), plan: plan.to_vec() }.text())
+        .unwrap_or_default();
     ExecutionReport { ok: failure.is_none(), steps, failure, feedback }
+}
+
+impl ExecutionReport {
+    /// What to tell PDDLGen when a step failed.
+    pub fn typed_feedback(&self, plan: &[String]) -> Option<Feedback> {
+        let failure = self.failure.clone()?;
+        Some(Feedback::Execution { failure, plan: plan.to_vec() })
+    }
 }

@@ -10,8 +10,8 @@ use scene::{PlaceKind, SceneSpec};
 use sim::Execution;
 use sim::geometry::ToPose;
 
+use crate::checks::symbolic::Symbolic;
 use crate::question::FrameRef;
-use crate::symbolic::Symbolic;
 
 /// The name of the proximity tool.
 pub const PROXIMITY: &str = "proximity";

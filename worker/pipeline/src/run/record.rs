@@ -1,11 +1,12 @@
 //! The run record: what was run (method, provider, task, demo), every event, and the result.
-//! Versioned JSON; replaying it (see [`crate::replay`]) reproduces it byte for byte.
+//! Versioned JSON; replaying it (see [`crate::providers::replay`]) reproduces it byte for byte.
 
 use serde::{Deserialize, Serialize};
 
-use crate::event::{Event, Stage};
 use crate::question::TaskText;
 use crate::reply::PddlPair;
+use crate::run::event::Event;
+use crate::run::stage::Stage;
 
 /// The `format` of run records.
 pub const FORMAT: &str = "pddl-art-run";
@@ -61,7 +62,7 @@ impl Method {
                 Nl2PlanTypes,
                 Nl2PlanHierarchy,
                 Nl2PlanActions,
-                Nl2PlanActionConstruction,
+                Nl2PlanAction,
                 Nl2PlanTask,
                 Syntax,
                 Feasibility,

@@ -11,20 +11,29 @@
 use demo::Demo;
 use vlm::ToolSet;
 
-use crate::cancel::CancelToken;
-use crate::event::{Event, Stage};
-use crate::provider::{Context, FrameSource, Provider, Reply};
-use crate::question::{Check, FrameRef, Question, TaskText};
-use crate::record::{DemoRef, FORMAT, Method, NotRun, RunRecord, RunResult, VERSION};
+use crate::checks::feedback::Feedback;
+use crate::checks::symbolic::{Symbolic, SymbolicError};
+use crate::checks::tools::Tools;
+use crate::checks::{feasibility, syntax};
+use crate::providers::{Context, FrameSource, Provider, Reply};
+use crate::question::{FrameRef, Question, TaskText};
 use crate::reply::{PddlPair, extract_pddl};
-use crate::symbolic::{Symbolic, SymbolicError};
-use crate::tools::Tools;
-use crate::version::History;
-use crate::{feasibility, syntax};
+use crate::run::cancel::CancelToken;
+use crate::run::event::Event;
+use crate::run::record::{DemoRef, FORMAT, Method, NotRun, RunRecord, RunResult, VERSION};
+use crate::run::stage::Stage;
+use crate::run::version::History;
 
+pub mod cancel;
+pub mod event;
+pub mod join;
 mod nl2plan;
+pub mod ready;
+pub mod record;
+pub mod stage;
 mod stage1;
 mod stage2;
+pub mod version;
 
 /// Predicate evaluations in flight at once, unless configured otherwise.
 pub const DEFAULT_CONCURRENCY: usize = 4;
@@ -158,14 +167,7 @@ pub async fn run(
 /// Runs the pipeline with a provider that answers at once (built-in, scripted, replay): no
 /// frames, no cancellation, no progress, no executor. `None` if the provider waited.
 pub fn at_once(input: &Input<'_>, provider: &dyn Provider, config: &Config) -> Option<RunRecord> {
-    crate::ready::now(run(
-        input,
-        provider,
-        &crate::NoFrames,
-        config,
-        &CancelToken::new(),
-        &mut |_| {},
-    ))
+    ready::now(run(input, provider, &crate::NoFrames, config, &CancelToken::new(), &mut |_| {}))
 }
 
 impl Runner<'_, '_> {
@@ -242,7 +244,7 @@ impl Runner<'_, '_> {
                     self.provider.ask(q, t, context)
                 })
                 .collect();
-            crate::join::all(futures).await
+            join::all(futures).await
         };
         let mut texts = Vec::new();
         for (question, reply) in questions.into_iter().zip(replies) {
@@ -287,7 +289,7 @@ impl Runner<'_, '_> {
         let mut previous_error = None;
         for round in 0..=self.config.rounds_per_check {
             if round > 0 {
-                self.emit(Event::Correction { check: Check::Reply, round });
+                self.emit(Event::Correction { check: Stage::Generate, round });
             }
             let question = Question::Generate {
                 task: self.input.task.clone(),
@@ -318,12 +320,13 @@ impl Runner<'_, '_> {
         }
     }
 
-    /// Asks for the smallest change that fixes `check`; true if a new version was made.
+    /// Asks for the smallest change that fixes what `check` found; true if a new version
+    /// was made.
     async fn correct(
         &mut self,
-        check: Check,
+        check: Stage,
         round: usize,
-        feedback: String,
+        feedback: Feedback,
         frames: Vec<FrameRef>,
     ) -> Result<bool, Stop> {
         self.emit(Event::Correction { check, round });
@@ -359,17 +362,17 @@ impl Runner<'_, '_> {
         ok
     }
 
-    /// Plans on the latest version (its syntax must be fine); sets `plan`.
-    fn plan_latest(&mut self) -> Result<Option<String>, Stop> {
+    /// Plans on the latest version (its syntax must be fine); sets `plan`. What to tell
+    /// PDDLGen if there is no usable plan.
+    fn plan_latest(&mut self) -> Result<Option<Feedback>, Stop> {
         self.plan.clear();
         self.symbolic = None;
         let files = self.files()?;
         let cancel = self.cancel.clone();
         let mut poll = move || cancel.is_cancelled();
         match feasibility::check(&files, &mut poll) {
-            Ok(feasibility::Planned { report, task, ops }) => {
+            Ok(feasibility::Planned { report, task, ops, feedback }) => {
                 self.check_cancel()?;
-                let feedback = (!report.ok).then(|| report.feedback.clone());
                 if report.ok {
                     self.plan = report.plan.clone();
                     self.symbolic = Some(Symbolic::new(&task, &ops));
@@ -378,7 +381,7 @@ impl Runner<'_, '_> {
                 self.emit(Event::Planner { version, report });
                 Ok(feedback)
             }
-            Err(e) => Ok(Some(format!("The planner could not run on these files: {e}"))),
+            Err(e) => Ok(Some(Feedback::PlannerFailed { reason: e.to_string() })),
         }
     }
 

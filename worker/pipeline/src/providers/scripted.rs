@@ -6,7 +6,7 @@ use std::sync::Mutex;
 
 use vlm::{BoxFuture, ToolSet};
 
-use crate::provider::{Context, Provider, ProviderError, Reply};
+use crate::providers::{Context, Provider, ProviderError, Reply};
 use crate::question::Question;
 
 /// The label every output shows for scripted replies.
@@ -43,7 +43,7 @@ impl Provider for ScriptedProvider {
         _tools: &'a mut dyn ToolSet,
         _context: Context<'a>,
     ) -> BoxFuture<'a, Result<Reply, ProviderError>> {
-        let stage = question.stage();
+        let stage = question.kind();
         let next = self.replies.lock().ok().and_then(|mut r| r.pop_front());
         let result = match next {
             None => Err(ProviderError::Exhausted { stage: stage.into() }),

@@ -11,6 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::run::stage::Stage;
+
 use crate::reply::{PddlPair, first_json_object, form_end};
 
 /// Feedback rounds per stage (the paper limits NL2PLAN to 3).
@@ -39,15 +41,20 @@ pub enum Nl2PlanStage {
 }
 
 impl Nl2PlanStage {
+    /// The stage of the run it is.
+    pub fn stage(&self) -> Stage {
+        match self {
+            Nl2PlanStage::Types => Stage::Nl2PlanTypes,
+            Nl2PlanStage::Hierarchy => Stage::Nl2PlanHierarchy,
+            Nl2PlanStage::Actions => Stage::Nl2PlanActions,
+            Nl2PlanStage::Action { .. } => Stage::Nl2PlanAction,
+            Nl2PlanStage::Task => Stage::Nl2PlanTask,
+        }
+    }
+
     /// The question's stage name (prompt files, scripted fixtures).
     pub fn name(&self) -> &'static str {
-        match self {
-            Nl2PlanStage::Types => "nl2plan_types",
-            Nl2PlanStage::Hierarchy => "nl2plan_hierarchy",
-            Nl2PlanStage::Actions => "nl2plan_actions",
-            Nl2PlanStage::Action { .. } => "nl2plan_action",
-            Nl2PlanStage::Task => "nl2plan_task",
-        }
+        self.stage().name()
     }
 
     /// What the stage produces, in words (the feedback prompt says what it criticises).

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::question::Check;
 use crate::reply::PddlPair;
+use crate::run::stage::Stage;
 
 /// One version of the domain and problem.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -12,7 +12,7 @@ pub struct Version {
     /// Its number: 0 is the first draft (or the user's own files).
     pub number: usize,
     /// The check whose failure it corrects (`None`: the first draft).
-    pub corrects: Option<Check>,
+    pub corrects: Option<Stage>,
     /// The files.
     pub files: PddlPair,
     /// The change from the previous version, per file: `-`/`+` lines with their line
@@ -89,7 +89,7 @@ pub struct History {
 
 impl History {
     /// Adds `files` as the next version, correcting `corrects`; returns its number.
-    pub fn push(&mut self, files: PddlPair, corrects: Option<Check>) -> usize {
+    pub fn push(&mut self, files: PddlPair, corrects: Option<Stage>) -> usize {
         let number = self.versions.len();
         let diff = match self.versions.last() {
             Some(prev) => {

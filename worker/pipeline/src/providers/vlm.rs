@@ -5,24 +5,24 @@
 
 use vlm::{BoxFuture, ChatRequest, ImageType, Message, Part, Role, ToolSet, VlmClient, run_tools};
 
-use crate::nl2plan::{Known, Nl2PlanStage, Nl2PlanStep};
-use crate::provider::{Context, Provider, ProviderError, Reply, ToolCall};
+use crate::baselines::nl2plan::{Known, Nl2PlanStage, Nl2PlanStep};
+use crate::checks::tools;
+use crate::providers::{Context, Provider, ProviderError, Reply, ToolCall};
 use crate::question::{FrameRef, Question, TaskText};
-use crate::tools;
 
-const SYSTEM: &str = include_str!("../../../assets/prompts/system.md");
-const GENERATE: &str = include_str!("../../../assets/prompts/generate.md");
-const CORRECT: &str = include_str!("../../../assets/prompts/correct.md");
-const INITIAL_STATE: &str = include_str!("../../../assets/prompts/initial_state.md");
-const PLAN_SEMANTICS: &str = include_str!("../../../assets/prompts/plan_semantics.md");
-const DIRECT_PLAN: &str = include_str!("../../../assets/prompts/direct_plan.md");
-const EVALUATE_PREDICATES: &str = include_str!("../../../assets/prompts/evaluate_predicates.md");
-const NL2PLAN_TYPES: &str = include_str!("../../../assets/prompts/nl2plan_types.md");
-const NL2PLAN_HIERARCHY: &str = include_str!("../../../assets/prompts/nl2plan_hierarchy.md");
-const NL2PLAN_ACTIONS: &str = include_str!("../../../assets/prompts/nl2plan_actions.md");
-const NL2PLAN_ACTION: &str = include_str!("../../../assets/prompts/nl2plan_action.md");
-const NL2PLAN_TASK: &str = include_str!("../../../assets/prompts/nl2plan_task.md");
-const NL2PLAN_FEEDBACK: &str = include_str!("../../../assets/prompts/nl2plan_feedback.md");
+const SYSTEM: &str = include_str!("../../../../assets/prompts/system.md");
+const GENERATE: &str = include_str!("../../../../assets/prompts/generate.md");
+const CORRECT: &str = include_str!("../../../../assets/prompts/correct.md");
+const INITIAL_STATE: &str = include_str!("../../../../assets/prompts/initial_state.md");
+const PLAN_SEMANTICS: &str = include_str!("../../../../assets/prompts/plan_semantics.md");
+const DIRECT_PLAN: &str = include_str!("../../../../assets/prompts/direct_plan.md");
+const EVALUATE_PREDICATES: &str = include_str!("../../../../assets/prompts/evaluate_predicates.md");
+const NL2PLAN_TYPES: &str = include_str!("../../../../assets/prompts/nl2plan_types.md");
+const NL2PLAN_HIERARCHY: &str = include_str!("../../../../assets/prompts/nl2plan_hierarchy.md");
+const NL2PLAN_ACTIONS: &str = include_str!("../../../../assets/prompts/nl2plan_actions.md");
+const NL2PLAN_ACTION: &str = include_str!("../../../../assets/prompts/nl2plan_action.md");
+const NL2PLAN_TASK: &str = include_str!("../../../../assets/prompts/nl2plan_task.md");
+const NL2PLAN_FEEDBACK: &str = include_str!("../../../../assets/prompts/nl2plan_feedback.md");
 
 /// The most model replies one predicate evaluation may take (tool rounds included).
 pub const MAX_TOOL_ROUNDS: usize = 8;
@@ -86,7 +86,7 @@ pub fn prompt(question: &Question) -> (String, Vec<FrameRef>) {
             let mut v = task_values(task);
             v.extend([
                 ("check", check.describe().to_string()),
-                ("feedback", feedback.clone()),
+                ("feedback", feedback.text()),
                 ("domain", domain.clone()),
                 ("problem", problem.clone()),
                 (
@@ -201,11 +201,11 @@ impl<C: VlmClient> VlmProvider<C> {
         &self.client
     }
 
-    fn request(&self, question: &Question, context: &Context<'_>) -> ChatRequest {
+    async fn request(&self, question: &Question, context: &Context<'_>) -> ChatRequest {
         let (text, frames) = prompt(question);
         let mut parts = vec![Part::text(text)];
         for f in frames {
-            match context.frames.png(f, context.execution) {
+            match context.frames.png(f, context.execution).await {
                 Some(png) => {
                     parts.push(Part::image(ImageType::sniff(&png).unwrap_or(ImageType::Png), png))
                 }
@@ -235,7 +235,7 @@ impl<C: VlmClient> Provider for VlmProvider<C> {
         context: Context<'a>,
     ) -> BoxFuture<'a, Result<Reply, ProviderError>> {
         Box::pin(async move {
-            let mut req = self.request(question, &context);
+            let mut req = self.request(question, &context).await;
             if !matches!(question, Question::EvaluatePredicates { .. }) {
                 let r = self
                     .client

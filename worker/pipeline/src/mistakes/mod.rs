@@ -1,5 +1,5 @@
 //! The built-in provider's simulated-mistakes mode: its first draft carries one seeded
-//! VLM-typical mistake ([`crate::mutation`]; a direct plan, one of [`crate::plan_mistakes`],
+//! VLM-typical mistake ([`crate::mistakes::mutation`]; a direct plan, one of [`crate::mistakes::plan_mistakes`],
 //! which no loop corrects), and it repairs the mistake only when the
 //! pipeline's feedback points at it (a diagnostic naming the misspelt predicate, the
 //! planner's verdict, the failed step, the mismatching atoms); otherwise its "correction"
@@ -7,16 +7,20 @@
 //! says it is simulated: the label, and a sentence before the PDDL of every draft and
 //! correction, so the run record shows what was injected and what was undone.
 
+pub mod mutation;
+pub mod plan_mistakes;
+
 use std::sync::{Mutex, PoisonError};
 
 use demo::Annotations;
 use vlm::{BoxFuture, ToolSet};
 
-use crate::builtin::BuiltinProvider;
-use crate::mutation::{self, Mutation, Operator};
-use crate::provider::{Context, Provider, ProviderError, Reply};
-use crate::question::{Check, Question};
+use crate::providers::builtin::BuiltinProvider;
+use crate::providers::{Context, Provider, ProviderError, Reply};
+use crate::question::Question;
 use crate::reply::{PddlPair, extract_pddl};
+use crate::run::stage::Stage;
+use mutation::{Mutation, Operator};
 
 /// The built-in provider with injected mistakes.
 #[derive(Debug)]
@@ -137,7 +141,7 @@ impl MistakesProvider {
     fn direct_plan(&self, text: &str, actions: &[String]) -> String {
         let plan = crate::reply::parse_direct_plan(text, actions);
         let seed = self.seed;
-        match crate::plan_mistakes::seeded(&plan, seed) {
+        match plan_mistakes::seeded(&plan, seed) {
             Some((wrong, m)) => format!(
                 "Simulated mistake (seed {seed}, `{}`): {}. The built-in provider made this plan wrong on purpose; a direct plan gets no feedback, so it stays wrong.\n\n```plan\n{}\n```\n",
                 m.operator.name(),
@@ -152,7 +156,7 @@ impl MistakesProvider {
 
     /// A correction from `feedback` alone: the reply text, or `None` when no mistake is
     /// pending (then the built-in provider answers).
-    fn correct(&self, check: Check, files: &PddlPair, feedback: &str) -> Option<String> {
+    fn correct(&self, check: Stage, files: &PddlPair, feedback: &str) -> Option<String> {
         let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
         if state.pending.is_empty() {
             return None;
@@ -204,41 +208,41 @@ fn contains_atom(feedback: &str, atom: &str) -> bool {
 }
 
 /// Why `feedback` from `check` points at `m`, in words, or `None`.
-pub fn recognises(m: &Mutation, check: Check, feedback: &str) -> Option<String> {
+pub fn recognises(m: &Mutation, check: Stage, feedback: &str) -> Option<String> {
     let f = feedback.to_ascii_lowercase();
     let unsolvable =
-        check == Check::Feasibility && (f.contains("no plan") || f.contains("unsolvable"));
-    let trivial = check == Check::Feasibility && f.contains("empty plan");
+        check == Stage::Feasibility && (f.contains("no plan") || f.contains("unsolvable"));
+    let trivial = check == Stage::Feasibility && f.contains("empty plan");
     let action = m.action.as_deref().filter(|a| names(&f, a));
     let related = m.related_actions.iter().find(|a| names(&f, a));
     let predicate = m.predicates.iter().find(|p| names(&f, p));
     // An execution failure is about the step that failed: the first line.
-    let failed_step = if check == Check::Execution { f.lines().next().unwrap_or("") } else { "" };
+    let failed_step = if check == Stage::Execution { f.lines().next().unwrap_or("") } else { "" };
     let at_failed = |a: &str| names(failed_step, a);
     let failed_action = m
         .action
         .as_deref()
         .filter(|a| at_failed(a))
         .or_else(|| m.related_actions.iter().map(String::as_str).find(|a| at_failed(a)));
-    let step_level = matches!(check, Check::PlanSemantics | Check::CrossValidation);
+    let step_level = matches!(check, Stage::PlanSemantics | Stage::CrossValidation);
     match m.operator {
         Operator::SyntaxSlip => {
             let file = m.edits.first().map_or("", |e| e.file.file_name());
-            (check == Check::Syntax && f.contains("`)`") && f.contains(file))
+            (check == Stage::Syntax && f.contains("`)`") && f.contains(file))
                 .then(|| format!("reports a missing `)` in {file}"))
         }
         Operator::UndeclaredPredicate => {
             let wrong = m.introduced.as_deref()?;
-            (check == Check::Syntax && names(&f, wrong))
+            (check == Stage::Syntax && names(&f, wrong))
                 .then(|| format!("names the undeclared predicate `{wrong}`"))
         }
         Operator::WrongArity => {
             let p = predicate?;
-            (check == Check::Syntax).then(|| format!("names the predicate `{p}`"))
+            (check == Stage::Syntax).then(|| format!("names the predicate `{p}`"))
         }
         Operator::WrongType => {
             let ty = m.introduced.as_deref().unwrap_or("");
-            if check == Check::Syntax && names(&f, ty) {
+            if check == Stage::Syntax && names(&f, ty) {
                 Some(format!("names the type `{ty}`"))
             } else if unsolvable {
                 Some(
@@ -275,7 +279,7 @@ pub fn recognises(m: &Mutation, check: Check, feedback: &str) -> Option<String> 
         }
         Operator::WrongInitAtom | Operator::MissingInitAtom => {
             let named = m.atoms.iter().chain(m.introduced.iter()).find(|a| contains_atom(&f, a));
-            if check == Check::InitialState && named.is_some() {
+            if check == Stage::InitialState && named.is_some() {
                 named.map(|a| format!("names the initial-state atom `{a}`"))
             } else if unsolvable {
                 Some("says no plan exists, which a wrong initial state causes".into())
@@ -287,7 +291,7 @@ pub fn recognises(m: &Mutation, check: Check, feedback: &str) -> Option<String> 
             if trivial {
                 Some("says the goal already holds initially".into())
             } else {
-                (check == Check::PlanSemantics)
+                (check == Stage::PlanSemantics)
                     .then(|| "says the plan does not do the task, so the goal is wrong".into())
             }
         }
@@ -334,7 +338,7 @@ impl Provider for MistakesProvider {
             }
             Question::Correct { check, domain, problem, feedback, .. } => {
                 let files = PddlPair { domain: domain.clone(), problem: problem.clone() };
-                match self.correct(*check, &files, feedback) {
+                match self.correct(*check, &files, &feedback.text()) {
                     Some(text) => Box::pin(async move { Ok(Reply { text, ..Reply::default() }) }),
                     None => self.inner.ask(question, tools, context),
                 }
@@ -378,10 +382,10 @@ mod tests {
         };
         let syntax = "problem.pddl:1:1: error: missing `)`: `(define` opened at 1:1 is not closed";
         assert!(
-            recognises(&m, Check::Syntax, syntax).is_some()
+            recognises(&m, Stage::Syntax, syntax).is_some()
                 == m.edits[0].file.file_name().starts_with("problem")
         );
-        assert_eq!(recognises(&m, Check::Feasibility, "The planner found no plan (⊥)"), None);
+        assert_eq!(recognises(&m, Stage::Feasibility, "The planner found no plan (⊥)"), None);
         let files = PddlPair {
             domain: "(define (domain d) (:predicates (p) (q)))".into(),
             problem: "(define (problem x) (:domain d) (:init (p)) (:goal (q)))".into(),
@@ -390,7 +394,7 @@ mod tests {
             panic!("no trivial goal")
         };
         assert!(
-            recognises(&m, Check::Feasibility, "The planner returned the empty plan").is_some()
+            recognises(&m, Stage::Feasibility, "The planner returned the empty plan").is_some()
         );
     }
 }

@@ -6,8 +6,8 @@ use demo::{Demo, Segment};
 use scene::SceneSpec;
 use sim::Execution;
 
+use crate::checks::symbolic::Symbolic;
 use crate::question::{FrameRef, Question, TaskText};
-use crate::symbolic::Symbolic;
 
 /// The largest DTW cost per sample (metres-equivalent) of a match that counts: above it no
 /// demonstrated motion resembles the executed step (not even its second half: a step the

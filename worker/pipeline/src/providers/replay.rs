@@ -6,10 +6,10 @@ use std::sync::Mutex;
 
 use vlm::{BoxFuture, ToolSet};
 
-use crate::event::Event;
-use crate::provider::{Context, Provider, ProviderError, Reply};
+use crate::providers::{Context, Provider, ProviderError, Reply};
 use crate::question::Question;
-use crate::record::RunRecord;
+use crate::run::event::Event;
+use crate::run::record::RunRecord;
 
 /// Serves a record's replies.
 pub struct ReplayProvider {
@@ -45,11 +45,11 @@ impl Provider for ReplayProvider {
     ) -> BoxFuture<'a, Result<Reply, ProviderError>> {
         let next = self.exchanges.lock().ok().and_then(|mut r| r.pop_front());
         let result = match next {
-            None => Err(ProviderError::Exhausted { stage: question.stage().into() }),
+            None => Err(ProviderError::Exhausted { stage: question.kind().into() }),
             Some((q, reply)) if &q == question => reply,
             Some((q, _)) => Err(ProviderError::Unsupported(format!(
                 "the replay diverged: the record's next question is a `{}` question, and this one differs from it",
-                q.stage()
+                q.kind()
             ))),
         };
         Box::pin(async move { result })

@@ -1,13 +1,13 @@
 //! VLM-typical mistakes in a direct plan (the VLM-PLAN baselines), for the simulated-
 //! mistakes mode: a step left out, two adjacent steps in the wrong order, a step on the
 //! wrong object. Seeded and pure; the mistakes provider applies one to the built-in
-//! provider's answer, as it applies one [`crate::mutation`] to each PDDL draft. A direct plan
+//! provider's answer, as it applies one [`crate::mistakes::mutation`] to each PDDL draft. A direct plan
 //! has no correction loop, so the mistake stays.
 
 use pddl::GroundAtom;
 use serde::{Deserialize, Serialize};
 
-use crate::mutation::seeded_index;
+use crate::mistakes::mutation::seeded_index;
 
 /// A kind of plan mistake.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,8 +3,13 @@
 //! in the stage's contract (fenced PDDL, a JSON verdict), so one lenient parser reads them
 //! all and every reply lands in the run record the same way.
 
+pub mod builtin;
+pub mod replay;
+pub mod scripted;
+pub mod vlm;
+
+use ::vlm::{BoxFuture, MaybeSend, MaybeSync, ToolSet};
 use serde::{Deserialize, Serialize};
-use vlm::{BoxFuture, MaybeSend, MaybeSync, ToolSet};
 
 use crate::question::{FrameRef, Question};
 
@@ -56,18 +61,27 @@ pub enum ProviderError {
 }
 
 /// The frames a provider may show a model: demo frames from the demo file, execution frames
-/// rendered at the edge (the engine has no GPU).
+/// rendered at the edge (the engine has no GPU). Asynchronous, because a browser renders
+/// and reads pixels back asynchronously.
 pub trait FrameSource: MaybeSend + MaybeSync {
     /// The PNG of `frame`, if it can be had; execution frames are states of `execution`.
-    fn png(&self, frame: FrameRef, execution: Option<&sim::Execution>) -> Option<Vec<u8>>;
+    fn png<'a>(
+        &'a self,
+        frame: FrameRef,
+        execution: Option<&'a sim::Execution>,
+    ) -> BoxFuture<'a, Option<Vec<u8>>>;
 }
 
 /// A frame source with no frames (text-only providers, tests).
 pub struct NoFrames;
 
 impl FrameSource for NoFrames {
-    fn png(&self, _frame: FrameRef, _execution: Option<&sim::Execution>) -> Option<Vec<u8>> {
-        None
+    fn png<'a>(
+        &'a self,
+        _frame: FrameRef,
+        _execution: Option<&'a sim::Execution>,
+    ) -> BoxFuture<'a, Option<Vec<u8>>> {
+        Box::pin(async { None })
     }
 }
 

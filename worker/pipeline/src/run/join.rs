@@ -69,6 +69,6 @@ mod tests {
         };
         assert_eq!(out, vec![1, 2, 3]);
         assert_eq!(polls, 4, "all three advance together: the slowest decides");
-        assert_eq!(crate::ready::now(all::<u32>(Vec::new())), Some(Vec::new()));
+        assert_eq!(crate::run::ready::now(all::<u32>(Vec::new())), Some(Vec::new()));
     }
 }

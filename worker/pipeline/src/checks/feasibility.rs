@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use planner::report::PlanReport;
 use planner::search::{Budget, LimitKind, Mode, Outcome};
 
+use crate::checks::feedback::{Feedback, PlannerVerdict};
 use crate::reply::PddlPair;
 
 /// The planner's verdict.
@@ -44,6 +45,8 @@ pub struct Planned {
     pub task: planner::Task,
     /// The plan's ground operators, as the planner applied them (empty unless `report.ok`).
     pub ops: Vec<planner::task::OpId>,
+    /// What to tell PDDLGen when there is no usable plan (`report.feedback` in words).
+    pub feedback: Option<Feedback>,
 }
 
 /// Plans on `files`; `cancel` is polled during search.
@@ -72,30 +75,17 @@ pub fn check(
         Outcome::Plan { ops, .. } => ops.clone(),
         _ => Vec::new(),
     };
-    let (ok, plan, feedback) = match &result.outcome {
-        Outcome::Plan { .. } => (true, report.plan.clone().unwrap_or_default(), String::new()),
-        Outcome::Trivial => (
-            false,
-            Vec::new(),
-            format!(
-                "The planner returned the empty plan: the goal already holds in the initial state, so the problem does not describe the task ({explanation}). The initial state and/or the goal are wrong."
-            ),
-        ),
-        Outcome::Unsolvable(_) => (
-            false,
-            Vec::new(),
-            format!(
-                "The planner found no plan (⊥): {explanation}. The domain, the problem or both are wrong."
-            ),
-        ),
-        Outcome::Limit(_) => (
-            false,
-            Vec::new(),
-            format!(
-                "The planner found no plan within its budget of {MAX_EXPANSIONS} expansions: {explanation}."
-            ),
-        ),
+    let verdict = match &result.outcome {
+        Outcome::Plan { .. } => None,
+        Outcome::Trivial => Some(PlannerVerdict::Trivial),
+        Outcome::Unsolvable(_) => Some(PlannerVerdict::Unsolvable),
+        Outcome::Limit(_) => Some(PlannerVerdict::Limit),
     };
+    let feedback = verdict.map(|verdict| Feedback::Planner { verdict, explanation });
+    let ok = feedback.is_none();
+    let plan = if ok { report.plan.clone().unwrap_or_default() } else { Vec::new() };
+    let text = feedback.as_ref().map(Feedback::text).unwrap_or_default();
     let report = serde_json::to_value(&report).unwrap_or_default();
-    Ok(Planned { report: FeasibilityReport { ok, plan, report, feedback }, task, ops })
+    let report = FeasibilityReport { ok, plan, report, feedback: text };
+    Ok(Planned { report, task, ops, feedback })
 }

@@ -3,61 +3,13 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::execution::ExecutionReport;
-use crate::feasibility::FeasibilityReport;
-use crate::provider::{ProviderError, Reply};
-use crate::question::{Check, Question};
-use crate::syntax::SyntaxReport;
-use crate::version::Version;
-
-/// A stage of Algorithm 1.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Stage {
-    /// PDDLGen's first draft (or the user's own files).
-    Generate,
-    /// The syntax check.
-    Syntax,
-    /// The planning feasibility check.
-    Feasibility,
-    /// The initial-state cross-check.
-    InitialState,
-    /// The plan-vs-task check.
-    PlanSemantics,
-    /// Execution through Λ.
-    Execution,
-    /// Per-action DTW and predicate cross-validation.
-    CrossValidation,
-    /// NL2PLAN: type extraction.
-    #[serde(rename = "nl2plan_types")]
-    Nl2PlanTypes,
-    /// NL2PLAN: hierarchy construction.
-    #[serde(rename = "nl2plan_hierarchy")]
-    Nl2PlanHierarchy,
-    /// NL2PLAN: action extraction.
-    #[serde(rename = "nl2plan_actions")]
-    Nl2PlanActions,
-    /// NL2PLAN: action construction (every action).
-    #[serde(rename = "nl2plan_action_construction")]
-    Nl2PlanActionConstruction,
-    /// NL2PLAN: task extraction.
-    #[serde(rename = "nl2plan_task")]
-    Nl2PlanTask,
-}
-
-impl Stage {
-    /// Whether the stage is one of NL2PLAN's model stages.
-    pub fn is_nl2plan(self) -> bool {
-        matches!(
-            self,
-            Stage::Nl2PlanTypes
-                | Stage::Nl2PlanHierarchy
-                | Stage::Nl2PlanActions
-                | Stage::Nl2PlanActionConstruction
-                | Stage::Nl2PlanTask
-        )
-    }
-}
+use crate::checks::execution::ExecutionReport;
+use crate::checks::feasibility::FeasibilityReport;
+use crate::checks::syntax::SyntaxReport;
+use crate::providers::{ProviderError, Reply};
+use crate::question::Question;
+use crate::run::stage::Stage;
+use crate::run::version::Version;
 
 /// One thing that happened.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -139,7 +91,7 @@ pub enum Event {
     /// A correction was asked for.
     Correction {
         /// The failed check.
-        check: Check,
+        check: Stage,
         /// The round of corrections for this check, from 1.
         round: usize,
     },

@@ -14,7 +14,7 @@ use demo::{Annotations, Demo};
 use pddl::{GroundAtom, Literal};
 use vlm::{BoxFuture, ToolSet};
 
-use crate::provider::{Context, Provider, ProviderError, Reply};
+use crate::providers::{Context, Provider, ProviderError, Reply};
 use crate::question::{FrameRef, Question};
 
 /// The built-in provider's label.
