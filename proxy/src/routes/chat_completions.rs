@@ -19,8 +19,8 @@ use crate::model_route::ModelRoute;
 use crate::proxy_error::{ProxyError, StreamFailure};
 use crate::upstream::upstream_request::UpstreamRequest;
 use crate::wire;
-use crate::wire::sse_parser::SseParser;
 use crate::wire::stream_translator::{StreamError, StreamTranslator};
+use vlm::sse::SseParser;
 
 /// The response header that says how many times the upstream call was retried (retried
 /// calls may, in rare cases, have been billed more than once).
@@ -237,7 +237,7 @@ impl Relay {
     fn translate(
         &mut self,
         bytes: &[u8],
-        events: &mut Vec<wire::sse_parser::SseEvent>,
+        events: &mut Vec<vlm::sse::SseEvent>,
         chunks: &mut Vec<Value>,
     ) -> Result<bool, ProxyError> {
         let parsed = self.parser.feed(bytes, events);

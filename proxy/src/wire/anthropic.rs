@@ -4,6 +4,7 @@ use serde_json::{Map, Value, json};
 
 use crate::wire::chat_request::{ChatRequest, Content, DataUrl, Message, Part, ToolChoice};
 use crate::wire::completion::{Completion, ToolCallOut, Usage};
+use crate::wire::turns::Turns;
 
 /// The `anthropic-version` header value.
 pub const ANTHROPIC_VERSION: &str = "2023-06-01";
@@ -26,12 +27,11 @@ pub fn request_body(
     if request.n.is_some_and(|n| n > 1) {
         return Err("n > 1 is not supported by Anthropic".to_owned());
     }
-    let mut system = Vec::new();
-    let mut turns: Vec<(&'static str, Vec<Value>)> = Vec::new();
+    let mut turns = Turns::new();
     for message in &request.messages {
         let (role, blocks) = match message {
             Message::System { content } | Message::Developer { content } => {
-                system.push(content.joined_text());
+                turns.system(content.joined_text());
                 continue;
             }
             Message::User { content } => ("user", user_blocks(content)?),
@@ -59,13 +59,7 @@ pub fn request_body(
                 })],
             ),
         };
-        if blocks.is_empty() {
-            continue;
-        }
-        match turns.last_mut() {
-            Some((last_role, last_blocks)) if *last_role == role => last_blocks.extend(blocks),
-            _ => turns.push((role, blocks)),
-        }
+        turns.push(role, blocks);
     }
 
     let mut body = Map::new();
@@ -74,17 +68,10 @@ pub fn request_body(
         "max_tokens".into(),
         request.max_output_tokens().unwrap_or(DEFAULT_MAX_TOKENS).into(),
     );
-    let system: Vec<String> = system.into_iter().filter(|s| !s.is_empty()).collect();
-    if !system.is_empty() {
-        body.insert("system".into(), system.join("\n\n").into());
+    if let Some(system) = turns.system_text() {
+        body.insert("system".into(), system.into());
     }
-    body.insert(
-        "messages".into(),
-        turns
-            .into_iter()
-            .map(|(role, content)| json!({ "role": role, "content": content }))
-            .collect(),
-    );
+    body.insert("messages".into(), turns.into_json("content").into());
     if let Some(tools) = request.tools.as_ref().filter(|t| !t.is_empty()) {
         let tools: Vec<Value> = tools
             .iter()

@@ -6,10 +6,10 @@ use serde_json::{Value, json};
 
 use crate::wire::anthropic::{finish_reason, usage};
 use crate::wire::completion::{ChunkBuilder, Usage};
-use crate::wire::sse_parser::SseEvent;
 use crate::wire::stream_translator::{
     ModelNamer, StreamError, StreamTranslator, event_json, short,
 };
+use vlm::sse::SseEvent;
 
 /// Translates `message_start`, `content_block_start`/`_delta`/`_stop`, `message_delta`,
 /// `message_stop`, `ping` and `error` events.

@@ -7,6 +7,7 @@ use serde_json::{Map, Value, json};
 use crate::wire::anthropic::arguments_object;
 use crate::wire::chat_request::{ChatRequest, DataUrl, Message, Part, ToolChoice};
 use crate::wire::completion::{Completion, ToolCallOut, Usage};
+use crate::wire::turns::Turns;
 
 /// Separates a tool-call id from the Gemini thought signature carried inside it.
 ///
@@ -51,13 +52,12 @@ pub fn request_body(request: &ChatRequest) -> Result<Value, String> {
     if request.n.is_some_and(|n| n > 1) {
         return Err("n > 1 is not supported by Gemini".to_owned());
     }
-    let mut system = Vec::new();
-    let mut contents: Vec<(&'static str, Vec<Value>)> = Vec::new();
+    let mut turns = Turns::new();
     let mut name_of_call: HashMap<&str, &str> = HashMap::new();
     for message in &request.messages {
         let (role, parts) = match message {
             Message::System { content } | Message::Developer { content } => {
-                system.push(content.joined_text());
+                turns.system(content.joined_text());
                 continue;
             }
             Message::User { content } => {
@@ -114,26 +114,14 @@ pub fn request_body(request: &ChatRequest) -> Result<Value, String> {
                 )
             }
         };
-        if parts.is_empty() {
-            continue;
-        }
-        match contents.last_mut() {
-            Some((last_role, last_parts)) if *last_role == role => last_parts.extend(parts),
-            _ => contents.push((role, parts)),
-        }
+        turns.push(role, parts);
     }
 
     let mut body = Map::new();
-    body.insert(
-        "contents".into(),
-        contents.into_iter().map(|(role, parts)| json!({ "role": role, "parts": parts })).collect(),
-    );
-    let system: Vec<String> = system.into_iter().filter(|s| !s.is_empty()).collect();
-    if !system.is_empty() {
-        body.insert(
-            "systemInstruction".into(),
-            json!({ "parts": [{ "text": system.join("\n\n") }] }),
-        );
+    let system = turns.system_text();
+    body.insert("contents".into(), turns.into_json("parts").into());
+    if let Some(system) = system {
+        body.insert("systemInstruction".into(), json!({ "parts": [{ "text": system }] }));
     }
     if let Some(tools) = request.tools.as_ref().filter(|t| !t.is_empty()) {
         let declarations: Vec<Value> = tools

@@ -4,10 +4,10 @@ use serde_json::{Value, json};
 
 use crate::wire::completion::{ChunkBuilder, Usage};
 use crate::wire::gemini::{candidate_parts, finish_reason, usage};
-use crate::wire::sse_parser::SseEvent;
 use crate::wire::stream_translator::{
     ModelNamer, StreamError, StreamTranslator, event_json, short,
 };
+use vlm::sse::SseEvent;
 
 /// Each Gemini event is a partial `GenerateContentResponse`: its text parts become `content`
 /// deltas, each `functionCall` one whole tool call, its `finishReason` the finish chunk; the

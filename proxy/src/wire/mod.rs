@@ -7,8 +7,8 @@ pub mod completion;
 pub mod gemini;
 pub mod gemini_stream;
 pub mod openai;
-pub mod sse_parser;
 pub mod stream_translator;
+pub mod turns;
 
 use serde_json::Value;
 

@@ -2,8 +2,8 @@
 
 use serde_json::Value;
 
-use crate::wire::sse_parser::SseEvent;
 use crate::wire::stream_translator::{ModelNamer, StreamError, StreamTranslator, event_json};
+use vlm::sse::SseEvent;
 
 /// The upstream request body: the client's own, with `model` set to the upstream name.
 pub fn request_body(mut body: Value, upstream_model: &str) -> Value {

@@ -2,7 +2,7 @@
 
 use serde_json::Value;
 
-use crate::wire::sse_parser::SseEvent;
+use vlm::sse::SseEvent;
 
 /// Names the model for the client from the upstream-reported name
 /// (`endpoint/reported-or-requested-name`).

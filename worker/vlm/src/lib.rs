@@ -14,6 +14,7 @@ pub mod openai;
 mod recording_client;
 mod replay_client;
 mod scripted_client;
+pub mod sse;
 mod tool_loop;
 mod tool_set;
 mod tool_spec;

@@ -6,6 +6,7 @@ use serde_json::Value;
 
 use super::decode::decode_usage;
 use super::{DEFAULT_PROVIDER, error_from_event, parse_arguments, stop_reason};
+use crate::sse::{Field, LineTooLong, Lines, field};
 use crate::{ChatResponse, Message, Part, Role, StopReason, Usage, VlmError};
 
 /// A tool call being assembled from deltas.
@@ -29,10 +30,10 @@ struct PartialToolCall {
 /// acc.feed(b"data: {\"choices\":[{\"index\":0,\"delta\":{\"content\":\"lo\"},\"finish_reason\":\"stop\"}]}\n\ndata: [DONE]\n\n").unwrap();
 /// assert_eq!(acc.finish().unwrap().message.text(), "Hello");
 /// ```
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct StreamAccumulator {
-    /// Bytes after the last line break.
-    line: Vec<u8>,
+    /// The stream cut into lines (no length limit: a reply is as long as the model makes it).
+    lines: Lines,
     /// The data of the current event, while it is not yet a complete value.
     data: String,
     /// The current event's `event:` name.
@@ -47,23 +48,43 @@ pub struct StreamAccumulator {
     provider: Option<String>,
 }
 
+impl Default for StreamAccumulator {
+    fn default() -> StreamAccumulator {
+        StreamAccumulator::new()
+    }
+}
+
+/// Never made: the accumulator's lines have no limit.
+impl From<LineTooLong> for VlmError {
+    fn from(LineTooLong(max): LineTooLong) -> VlmError {
+        VlmError::MalformedReply { detail: format!("a stream line is longer than {max} bytes") }
+    }
+}
+
 impl StreamAccumulator {
     /// An empty accumulator.
     pub fn new() -> StreamAccumulator {
-        StreamAccumulator::default()
+        StreamAccumulator {
+            lines: Lines::new(usize::MAX),
+            data: String::new(),
+            event: None,
+            text: String::new(),
+            refusal: String::new(),
+            tool_calls: BTreeMap::new(),
+            finish_reason: None,
+            done: false,
+            usage: Usage::default(),
+            model: String::new(),
+            provider: None,
+        }
     }
 
     /// Feeds bytes of the stream (any split, even inside a line or a UTF-8 character).
     pub fn feed(&mut self, bytes: &[u8]) -> Result<(), VlmError> {
-        let mut rest = bytes;
-        while let Some(newline) = rest.iter().position(|b| *b == b'\n') {
-            self.line.extend_from_slice(&rest[..newline]);
-            rest = &rest[newline + 1..];
-            let line = std::mem::take(&mut self.line);
-            self.feed_line_bytes(&line)?;
-        }
-        self.line.extend_from_slice(rest);
-        Ok(())
+        let mut lines = std::mem::replace(&mut self.lines, Lines::new(0));
+        let fed = lines.feed(bytes, |line| self.feed_line_bytes(line));
+        self.lines = lines;
+        fed
     }
 
     /// Feeds one line of the stream (without its line break): `data: ...`, `event: ...`, a
@@ -73,29 +94,20 @@ impl StreamAccumulator {
         if self.done {
             return Ok(());
         }
-        if line.is_empty() {
-            return self.end_event();
-        }
-        if line.starts_with(':') {
-            return Ok(());
-        }
-        let (field, value) = match line.split_once(':') {
-            Some((field, value)) => (field, value.strip_prefix(' ').unwrap_or(value)),
-            None => (line, ""),
-        };
-        match field {
-            "data" => {
+        match field(line) {
+            Field::Blank => self.end_event(),
+            Field::Data(value) => {
                 if !self.data.is_empty() {
                     self.data.push('\n');
                 }
                 self.data.push_str(value);
                 self.try_dispatch()
             }
-            "event" => {
+            Field::Event(value) => {
                 self.event = Some(value.to_owned());
                 Ok(())
             }
-            _ => Ok(()),
+            Field::Comment | Field::Other => Ok(()),
         }
     }
 
@@ -118,8 +130,8 @@ impl StreamAccumulator {
     pub fn finish(mut self) -> Result<ChatResponse, VlmError> {
         // A last line without its line break is read if it is complete; if it is cut (not
         // UTF-8, or data that is not yet JSON), the stream was truncated.
-        if !self.line.is_empty() {
-            let line = std::mem::take(&mut self.line);
+        let line = self.lines.take_rest();
+        if !line.is_empty() {
             match self.feed_line_bytes(&line) {
                 Ok(()) | Err(VlmError::MalformedReply { .. }) => {}
                 Err(e) => return Err(e),
