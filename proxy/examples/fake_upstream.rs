@@ -4,7 +4,9 @@
 //! a free one, by default), prints `fake upstream listening on http://127.0.0.1:PORT`, and
 //! answers OpenAI Chat Completions, Anthropic Messages and Gemini generateContent requests,
 //! plain and streamed, from their content (see `tests/common/scenario.rs`): `echo: <text>`,
-//! the images it received, and two rounds of tool calls when tools are offered. Point the
+//! the images it received, and two rounds of tool calls when tools are offered; it lists
+//! `scn-gpt`, `scn-claude` and `scn-gemini` as its models (`GET /v1/models`,
+//! `/v1beta/models`). Point the
 //! proxy at it with `OPENAI_BASE_URL=<url>/v1`, `ANTHROPIC_BASE_URL=<url>`,
 //! `GEMINI_BASE_URL=<url>` (and any non-empty `*_API_KEY`). Stops on Ctrl-C or SIGTERM.
 

@@ -6,8 +6,10 @@ use std::sync::Arc;
 use axum::http::HeaderValue;
 use tokio::sync::Semaphore;
 
+use crate::app_files::{AppDirError, AppFiles};
 use crate::config::Config;
 use crate::guard::rate_limiter::RateLimiter;
+use crate::model_catalog::ModelCatalog;
 use crate::redactor::Redactor;
 use crate::upstream::upstream_client::UpstreamClient;
 
@@ -20,6 +22,9 @@ pub enum StateError {
     /// The HTTP client could not be built (TLS setup).
     #[error("the upstream HTTP client could not be built")]
     Http(#[source] reqwest::Error),
+    /// `app_dir` is not a readable folder.
+    #[error(transparent)]
+    AppDir(#[from] AppDirError),
 }
 
 struct Inner {
@@ -29,6 +34,8 @@ struct Inner {
     rate_limiter: RateLimiter,
     permits: Arc<Semaphore>,
     allowed_origins: Vec<HeaderValue>,
+    app_files: Option<AppFiles>,
+    model_catalog: ModelCatalog,
 }
 
 /// Shared state of the proxy's routes; cheap to clone.
@@ -55,6 +62,7 @@ impl AppState {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let upstream = UpstreamClient::new(&config.limits).map_err(StateError::Http)?;
+        let app_files = config.app_dir.as_deref().map(AppFiles::open).transpose()?;
         let limits = &config.limits;
         Ok(AppState {
             inner: Arc::new(Inner {
@@ -63,6 +71,8 @@ impl AppState {
                 permits: Arc::new(Semaphore::new(limits.max_concurrent)),
                 upstream,
                 allowed_origins,
+                app_files,
+                model_catalog: ModelCatalog::default(),
                 config,
             }),
         })
@@ -96,6 +106,16 @@ impl AppState {
     /// Origins browsers may call from.
     pub fn allowed_origins(&self) -> &[HeaderValue] {
         &self.inner.allowed_origins
+    }
+
+    /// The app's static files, when `config.app_dir` is set.
+    pub fn app_files(&self) -> Option<&AppFiles> {
+        self.inner.app_files.as_ref()
+    }
+
+    /// The model lists of `GET /v1/models`.
+    pub fn model_catalog(&self) -> &ModelCatalog {
+        &self.inner.model_catalog
     }
 }
 

@@ -1,6 +1,7 @@
 //! `Config`: the providers, keys and limits of a proxy, read from the environment and a TOML file.
 
 use std::collections::BTreeMap;
+use std::path::PathBuf;
 use std::time::Duration;
 
 use serde::Deserialize;
@@ -87,6 +88,9 @@ pub struct Limits {
     pub stream_idle_timeout: Duration,
     /// Retries of failed upstream calls.
     pub retry: RetryPolicy,
+    /// How long an upstream's own model list is reused by `GET /v1/models` (a failed one is
+    /// asked again after at most 30 s); zero asks every time.
+    pub models_cache_ttl: Duration,
 }
 
 impl Default for Limits {
@@ -102,6 +106,7 @@ impl Default for Limits {
             first_byte_timeout: Duration::from_secs(120),
             stream_idle_timeout: Duration::from_secs(120),
             retry: RetryPolicy::default(),
+            models_cache_ttl: Duration::from_secs(600),
         }
     }
 }
@@ -115,6 +120,9 @@ pub struct Config {
     pub token: Option<Secret>,
     /// Limits, timeouts and retries.
     pub limits: Limits,
+    /// The browser app's folder (`--app-dir`), served beside the API; `None` serves the API
+    /// only.
+    pub app_dir: Option<PathBuf>,
     /// Human-readable notes about providers that are not offered and why (no key names or
     /// values beyond the variable names).
     pub notes: Vec<String>,
@@ -186,6 +194,7 @@ struct FileLimits {
     first_byte_timeout_secs: Option<f64>,
     stream_idle_timeout_secs: Option<f64>,
     max_retries: Option<u32>,
+    models_cache_secs: Option<f64>,
 }
 
 impl Config {
@@ -379,6 +388,10 @@ fn apply_limits(limits: &mut Limits, file: &FileLimits) -> Result<(), ConfigErro
     if let Some(v) = file.max_retries {
         limits.retry.max_retries = v;
     }
+    if let Some(v) = file.models_cache_secs {
+        limits.models_cache_ttl = Duration::try_from_secs_f64(v)
+            .map_err(|_| ConfigError::BadLimit("models_cache_secs must be 0 or more"))?;
+    }
     Ok(())
 }
 
@@ -474,6 +487,7 @@ mod tests {
             rate_burst = 5
             request_timeout_secs = 1.5
             max_retries = 0
+            models_cache_secs = 60
         "#;
         let config = Config::from_sources(
             &env(&[("LAB_KEY", "lab-secret-1"), ("PDDL_ART_PROXY_TOKEN", "tok-0123456789abcdef")]),
@@ -490,6 +504,7 @@ mod tests {
         assert_eq!(config.limits.rate_burst, 5);
         assert_eq!(config.limits.request_timeout, Duration::from_millis(1500));
         assert_eq!(config.limits.retry.max_retries, 0);
+        assert_eq!(config.limits.models_cache_ttl, Duration::from_secs(60));
         assert_eq!(config.secrets().len(), 2);
     }
 
@@ -526,6 +541,7 @@ mod tests {
             "[[endpoint]]\nname = \"x\"\nurl = \"http://x/v1\"",
             "[limits]\nrate_per_sec = 0",
             "[limits]\nrequest_timeout_secs = -1",
+            "[limits]\nmodels_cache_secs = -1",
             "not toml",
         ];
         for text in cases {

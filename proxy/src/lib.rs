@@ -9,9 +9,11 @@
 //! response, an error, a log line or a header sent to a client (a [`Redactor`] scrubs all
 //! outgoing text as a last defence). The upstream host comes only from the configuration.
 
+pub mod app_files;
 pub mod app_state;
 pub mod config;
 pub mod guard;
+pub mod model_catalog;
 pub mod model_route;
 pub mod proxy_error;
 pub mod redactor;
@@ -37,8 +39,9 @@ pub use routes::chat_completions::{PROVIDER_FIELD, RETRIES_HEADER};
 pub use secret::Secret;
 
 /// The proxy's router: `POST /v1/chat/completions`, `GET /v1/models` (both behind the
-/// bearer token when one is set, and the per-client rate limit), `GET /healthz`; CORS and
-/// the origin check for all. Add routes with `Router::merge`.
+/// bearer token when one is set, and the per-client rate limit), `GET /healthz`; with an app
+/// folder (`config.app_dir`), every other `GET` serves its files (no token, no rate limit;
+/// see [`app_files`]); CORS and the origin check for all. Add routes with `Router::merge`.
 pub fn app(state: AppState) -> Router {
     let limits = &state.config().limits;
     let api = Router::new()
@@ -53,9 +56,12 @@ pub fn app(state: AppState) -> Router {
         .allow_headers([header::AUTHORIZATION, header::CONTENT_TYPE])
         .expose_headers([header::RETRY_AFTER, HeaderName::from_static(RETRIES_HEADER)])
         .max_age(Duration::from_secs(600));
-    Router::new()
-        .route("/healthz", get(routes::models::healthz))
-        .merge(api)
+    let mut router = Router::new().route("/healthz", get(routes::models::healthz)).merge(api);
+    if state.app_files().is_some() {
+        // The fallback: every API route above keeps priority.
+        router = router.fallback(get(routes::app_files::app_file));
+    }
+    router
         .layer(cors)
         .layer(from_fn_with_state(state.clone(), guard::origin_guard))
         .with_state(state)

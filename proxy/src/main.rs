@@ -29,6 +29,10 @@ struct Args {
     /// proxy's own origin).
     #[arg(long = "allow-origin")]
     allow_origin: Vec<String>,
+    /// A folder with the browser app (index.html, worker.js, hashed .wasm/.js/.css and their
+    /// .br/.gz variants) to serve beside the API; without it only the API is served.
+    #[arg(long = "app-dir", value_name = "DIR")]
+    app_dir: Option<PathBuf>,
 }
 
 #[tokio::main]
@@ -50,7 +54,8 @@ async fn main() -> anyhow::Result<()> {
         ),
         None => None,
     };
-    let config = Config::from_sources(&env, toml_text.as_deref())?;
+    let mut config = Config::from_sources(&env, toml_text.as_deref())?;
+    config.app_dir = args.app_dir;
     config.check_listen(args.listen)?;
     for note in &config.notes {
         tracing::info!("{note}");
@@ -69,6 +74,9 @@ async fn main() -> anyhow::Result<()> {
     }
     tracing::info!(offered = ?offered, origins = ?origins, token = config.token.is_some(), "starting");
     let state = AppState::new(config, &origins)?;
+    if let Some(files) = state.app_files() {
+        tracing::info!(app_dir = %files.root().display(), "serving the app's files");
+    }
 
     let mut stdout = std::io::stdout();
     writeln!(stdout, "pddl-art-proxy listening on http://{addr}")?;

@@ -28,17 +28,7 @@ impl ModelRoute {
         };
         let (name, model) = requested.split_once('/').ok_or_else(unknown)?;
         let endpoint = config.endpoint(name).ok_or_else(unknown)?;
-        let acceptable = match endpoint.kind {
-            // The name becomes a URL path segment: keep it to a plain identifier.
-            EndpointKind::Gemini => {
-                model.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'-'))
-            }
-            // The name only travels in the JSON body (vLLM names such as `Qwen/Qwen2-VL-7B`).
-            EndpointKind::OpenAi | EndpointKind::Anthropic => {
-                model.chars().all(|c| !c.is_control() && !c.is_whitespace())
-            }
-        };
-        if model.is_empty() || model.len() > MAX_MODEL_LEN || !acceptable {
+        if !is_acceptable_model(endpoint.kind, model) {
             return Err(unknown());
         }
         if let Some(models) = &endpoint.models
@@ -55,7 +45,23 @@ impl ModelRoute {
     }
 }
 
-/// What the proxy offers: `name/model` for endpoints with a model list, `name/*` (any model)
+/// Whether `model` may be sent to an endpoint of `kind`: not empty, at most 256 bytes, and
+/// unable to change the upstream URL.
+pub fn is_acceptable_model(kind: EndpointKind, model: &str) -> bool {
+    let acceptable = match kind {
+        // The name becomes a URL path segment: keep it to a plain identifier.
+        EndpointKind::Gemini => {
+            model.bytes().all(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_' | b'-'))
+        }
+        // The name only travels in the JSON body (vLLM names such as `Qwen/Qwen2-VL-7B`).
+        EndpointKind::OpenAi | EndpointKind::Anthropic => {
+            model.chars().all(|c| !c.is_control() && !c.is_whitespace())
+        }
+    };
+    !model.is_empty() && model.len() <= MAX_MODEL_LEN && acceptable
+}
+
+/// What the proxy offers (in errors and the startup log): `name/model` for endpoints with a model list, `name/*` (any model)
 /// for the others.
 pub fn offered_models(config: &Config) -> Vec<String> {
     let mut offered = Vec::new();

@@ -1,5 +1,5 @@
 //! The `pddl-art-proxy` binary: port 0 and the printed address, keys from the environment,
-//! `--config`, and the refusal to listen beyond loopback without a bearer token.
+//! `--config`, `--app-dir`, and the refusal to listen beyond loopback without a bearer token.
 #![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
@@ -49,8 +49,11 @@ fn stop(mut child: Child) -> String {
 
 #[tokio::test(flavor = "multi_thread")]
 async fn serves_on_port_zero_with_keys_from_the_environment() {
-    let upstream = FakeUpstream::start(vec![Reply::ok(json!({"model": "gpt-test", "choices": [
-        {"index": 0, "message": {"role": "assistant", "content": "hello"}, "finish_reason": "stop"}]}))])
+    let upstream = FakeUpstream::start(vec![
+        Reply::ok(json!({"object": "list", "data": [{"id": "gpt-test", "object": "model"}]})),
+        Reply::ok(json!({"model": "gpt-test", "choices": [
+            {"index": 0, "message": {"role": "assistant", "content": "hello"}, "finish_reason": "stop"}]})),
+    ])
     .await;
     let env = [
         ("OPENAI_API_KEY", OPENAI_KEY.to_owned()),
@@ -65,7 +68,7 @@ async fn serves_on_port_zero_with_keys_from_the_environment() {
     assert_eq!(health, json!({"status": "ok"}));
     let models: serde_json::Value =
         http.get(format!("{url}/v1/models")).send().await.unwrap().json().await.unwrap();
-    assert_eq!(models["data"][0]["id"], "openai/*");
+    assert_eq!(models["data"][0]["id"], "openai/gpt-test");
     let reply = http
         .post(format!("{url}/v1/chat/completions"))
         .json(&json!({"model": "openai/gpt-test", "messages": [{"role": "user", "content": "hi"}]}))
@@ -76,10 +79,11 @@ async fn serves_on_port_zero_with_keys_from_the_environment() {
     assert_eq!(reply.headers()["x-pddl-art-upstream-retries"], "0");
     let reply: serde_json::Value = reply.json().await.unwrap();
     assert_eq!(reply["choices"][0]["message"]["content"], "hello");
-    assert_eq!(
-        upstream.requests()[0].header("authorization"),
-        Some(format!("Bearer {OPENAI_KEY}").as_str())
-    );
+    let seen = upstream.requests();
+    assert_eq!(seen[0].path_and_query, "/v1/models");
+    for request in &seen {
+        assert_eq!(request.header("authorization"), Some(format!("Bearer {OPENAI_KEY}").as_str()));
+    }
 
     let log = stop(child);
     assert!(log.contains("chat completion"), "{log}");
@@ -96,8 +100,11 @@ async fn refuses_to_listen_beyond_loopback_without_a_token() {
     assert!(stderr.contains("PDDL_ART_PROXY_TOKEN"), "{stderr}");
     assert!(!stderr.contains(OPENAI_KEY));
 
+    // The model list is asked of a fake, not of OpenAI.
+    let upstream = FakeUpstream::start(vec![Reply::Scenario]).await;
     let env = [
         ("OPENAI_API_KEY", OPENAI_KEY.to_owned()),
+        ("OPENAI_BASE_URL", format!("{}/v1", upstream.url())),
         ("PDDL_ART_PROXY_TOKEN", "proxy-token-0123456789".to_owned()),
     ];
     let (child, url) = start(proxy(&["--listen", "0.0.0.0:0"], &env)).await;
@@ -107,6 +114,8 @@ async fn refuses_to_listen_beyond_loopback_without_a_token() {
     assert_eq!(http.get(&models).send().await.unwrap().status(), 401);
     let authorized = http.get(&models).bearer_auth("proxy-token-0123456789").send().await.unwrap();
     assert_eq!(authorized.status(), 200);
+    let listed: serde_json::Value = authorized.json().await.unwrap();
+    assert_eq!(listed["data"][0]["id"], "openai/scn-gpt");
     stop(child);
 }
 
@@ -144,5 +153,40 @@ async fn reads_more_endpoints_from_a_config_file() {
         .unwrap();
     assert_eq!(reply.status(), 200);
     stop(child);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[tokio::test(flavor = "multi_thread")]
+async fn serves_the_app_folder_given_with_app_dir() {
+    let dir = std::env::temp_dir().join(format!("pddl-art-proxy-app-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("index.html"), "<!doctype html><title>pddl-art</title>").unwrap();
+    std::fs::write(dir.join("app-3f9a1c0d2b.wasm"), b"\0asm\x01\0\0\0").unwrap();
+    let args = ["--listen", "127.0.0.1:0", "--app-dir", dir.to_str().unwrap()];
+    let (child, url) = start(proxy(&args, &[])).await;
+    let http = reqwest::Client::new();
+    let page = http.get(format!("{url}/")).send().await.unwrap();
+    assert_eq!(page.status(), 200);
+    assert_eq!(page.headers()["content-type"], "text/html; charset=utf-8");
+    assert_eq!(page.headers()["cache-control"], "no-cache");
+    assert_eq!(page.text().await.unwrap(), "<!doctype html><title>pddl-art</title>");
+    let wasm = http.get(format!("{url}/app-3f9a1c0d2b.wasm")).send().await.unwrap();
+    assert_eq!(wasm.headers()["content-type"], "application/wasm");
+    assert_eq!(wasm.headers()["cache-control"], "public, max-age=31536000, immutable");
+    assert_eq!(wasm.bytes().await.unwrap().as_ref(), b"\0asm\x01\0\0\0");
+    let missing = http.get(format!("{url}/nope.js")).send().await.unwrap();
+    assert_eq!(missing.status(), 404);
+    let health = http.get(format!("{url}/healthz")).send().await.unwrap();
+    assert_eq!(health.text().await.unwrap(), r#"{"status":"ok"}"#);
+    let log = stop(child);
+    assert!(log.contains("serving the app"), "{log}");
+
+    // A folder that does not exist is refused at startup.
+    let output = proxy(&["--listen", "127.0.0.1:0", "--app-dir", "/nonexistent/pddl-art-app"], &[])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("/nonexistent/pddl-art-app"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -342,7 +342,7 @@ async fn gemini_sse_stream_becomes_openai_chunks() {
 
 #[tokio::test]
 async fn models_and_health() {
-    let upstream = FakeUpstream::start(vec![Reply::ok(json!({}))]).await;
+    let upstream = FakeUpstream::start(vec![Reply::Scenario]).await;
     let mut config = config_for(&upstream);
     config.endpoints.push(Endpoint {
         models: Some(vec!["llava:13b".into()]),
@@ -355,10 +355,16 @@ async fn models_and_health() {
         answer.json()["data"].as_array().unwrap().iter().map(|m| m["id"].clone()).collect();
     assert_eq!(
         ids,
-        [json!("openai/*"), json!("anthropic/*"), json!("gemini/*"), json!("ollama/llava:13b")]
+        [
+            json!("openai/scn-gpt"),
+            json!("anthropic/scn-claude"),
+            json!("gemini/scn-gemini"),
+            json!("ollama/llava:13b")
+        ]
     );
     assert_eq!(answer.json()["object"], "list");
     assert_eq!(answer.json()["data"][3]["owned_by"], "ollama");
+    assert_eq!(answer.json()["errors"], json!([]));
     let health = send(&state, "GET", "/healthz", &[], None).await;
     assert_eq!(health.json(), json!({"status": "ok"}));
 }

@@ -1,24 +1,21 @@
-//! `GET /v1/models` (what is configured, OpenAI's list shape) and `GET /healthz`.
+//! `GET /v1/models` (real model ids, OpenAI's list shape) and `GET /healthz`.
 
 use axum::Json;
 use axum::extract::State;
+use axum::http::{HeaderValue, header};
+use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
 
 use crate::app_state::AppState;
-use crate::model_route::offered_models;
 
-/// Lists the offered models: `name/model` for endpoints with a model list, `name/*` for
-/// endpoints that take any model name.
-pub async fn models(State(state): State<AppState>) -> Json<Value> {
-    let config = state.config();
-    let data: Vec<Value> = offered_models(config)
-        .into_iter()
-        .map(|id| {
-            let owner = id.split('/').next().unwrap_or_default().to_owned();
-            json!({ "id": id, "object": "model", "created": 0, "owned_by": owner })
-        })
-        .collect();
-    Json(json!({ "object": "list", "data": data }))
+/// Lists the offered models as `endpoint/model`: an endpoint's configured `models`, or the
+/// names its upstream lists (cached; see [`crate::model_catalog`]). Endpoints whose list
+/// failed are named in `errors` (`{"endpoint", "code", "message"}`) and list nothing.
+pub async fn models(State(state): State<AppState>) -> Response {
+    let catalog = state.model_catalog().catalog(&state).await;
+    let text = catalog.to_json().to_string();
+    let text = state.redactor().redact(&text).into_owned();
+    ([(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))], text).into_response()
 }
 
 /// Liveness: `{"status": "ok"}`.

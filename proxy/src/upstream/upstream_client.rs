@@ -70,9 +70,11 @@ impl UpstreamClient {
         loop {
             let mut builder = self
                 .http
-                .post(&request.url)
-                .headers(request.headers.clone())
-                .body(request.body.clone());
+                .request(request.method.clone(), &request.url)
+                .headers(request.headers.clone());
+            if !request.body.is_empty() {
+                builder = builder.body(request.body.clone());
+            }
             if !request.stream {
                 builder = builder.timeout(self.limits.request_timeout);
             }

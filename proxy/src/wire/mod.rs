@@ -6,6 +6,7 @@ pub mod chat_request;
 pub mod completion;
 pub mod gemini;
 pub mod gemini_stream;
+pub mod model_list;
 pub mod openai;
 pub mod stream_translator;
 pub mod turns;

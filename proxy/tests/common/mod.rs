@@ -29,6 +29,7 @@ pub const ALL_KEYS: [&str; 3] = [OPENAI_KEY, ANTHROPIC_KEY, GEMINI_KEY];
 /// One request the fake upstream received.
 #[derive(Clone, Debug)]
 pub struct Recorded {
+    pub method: String,
     pub path_and_query: String,
     pub headers: HeaderMap,
     pub body: Vec<u8>,
@@ -112,6 +113,7 @@ impl FakeUpstream {
                 let (parts, body) = request.into_parts();
                 let body = to_bytes(body, usize::MAX).await.unwrap().to_vec();
                 let request = Recorded {
+                    method: parts.method.to_string(),
                     path_and_query: parts
                         .uri
                         .path_and_query()

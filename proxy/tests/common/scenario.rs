@@ -14,6 +14,11 @@
 //! (the stream closes early; a plain body breaks off), `scenario:stall` one that pauses
 //! [`STALL`] between stream events (a plain reply waits that long first), and
 //! `scenario:fail` a 400 with the provider's error body whose message is [`FAIL_MESSAGE`].
+//!
+//! It also answers the model lists (`GET /v1/models` in OpenAI's shape, or Anthropic's when
+//! the request has an `anthropic-version` header; `GET /v1beta/models` in Gemini's) with
+//! [`LISTED`]'s name for the format (Gemini's list adds an embedding model, which cannot
+//! chat).
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)] // Test code fails by panicking.
 
 use std::time::Duration;
@@ -32,6 +37,38 @@ pub const STALL: Duration = Duration::from_secs(3);
 pub const PROMPT_TOKENS: u64 = 21;
 /// Token counts every scenario reply reports.
 pub const COMPLETION_TOKENS: u64 = 8;
+
+/// The model each format's list names (`scn-gpt`, `scn-claude`, `scn-gemini`).
+pub const LISTED: [(Format, &str); 3] = [
+    (Format::OpenAi, "scn-gpt"),
+    (Format::Anthropic, "scn-claude"),
+    (Format::Gemini, "scn-gemini"),
+];
+
+/// The model list a `GET` for one asks, in its format.
+pub fn model_list(recorded: &Recorded) -> Option<Reply> {
+    if recorded.method != "GET" {
+        return None;
+    }
+    let path = recorded.path_and_query.split('?').next().unwrap_or_default();
+    if path.ends_with("/v1beta/models") {
+        return Some(Reply::ok(json!({"models": [
+            {"name": "models/scn-gemini", "displayName": "Scenario Gemini",
+             "supportedGenerationMethods": ["generateContent", "countTokens"]},
+            {"name": "models/scn-embedding", "supportedGenerationMethods": ["embedContent"]}]})));
+    }
+    if !path.ends_with("/v1/models") {
+        return None;
+    }
+    Some(if recorded.header("anthropic-version").is_some() {
+        Reply::ok(json!({"data": [{"type": "model", "id": "scn-claude",
+            "display_name": "Scenario Claude", "created_at": "2025-01-01T00:00:00Z"}],
+            "has_more": false}))
+    } else {
+        Reply::ok(json!({"object": "list", "data": [
+            {"id": "scn-gpt", "object": "model", "created": 1700000000, "owned_by": "fake"}]}))
+    })
+}
 
 /// The wire format of a request, from its path.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -245,6 +282,9 @@ pub fn answer(asked: &Asked) -> Said {
 
 /// The reply to a recorded request.
 pub fn reply(recorded: &Recorded) -> Reply {
+    if let Some(list) = model_list(recorded) {
+        return list;
+    }
     let path = recorded.path_and_query.as_str();
     let Some(format) = format_of(path) else {
         return Reply::status(404, json!({"error": {"message": "no such endpoint"}}));
