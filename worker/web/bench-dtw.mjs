@@ -2,7 +2,7 @@
 // on the same synthetic workloads as the native criterion bench (`cargo bench -p dtw`), to
 // compare the two (the issue's target: wasm within 2x of native).
 //
-//   cargo build --release -p pddl-art-web --target wasm32-unknown-unknown
+//   cargo build --release -p pddl-art-web --features bench --target wasm32-unknown-unknown
 //   wasm-bindgen --target nodejs --out-dir target/wasm-node \
 //       target/wasm32-unknown-unknown/release/pddl_art_web.wasm
 //   node worker/web/bench-dtw.mjs [--runs N] [--wasm DIR]

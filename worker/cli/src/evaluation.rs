@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use evaluate::{EvalMethod, Score, trial};
+use evaluate::{EvalMethod, Outcome, Score, trial};
 use pipeline::Input;
 
 use crate::exit;
@@ -61,46 +61,91 @@ fn demo_for(task: &grading::Task, seed: u64, render: bool) -> Result<demo::DemoF
         .map_err(|e| e.to_string())
 }
 
+/// The tasks `--tasks` names (`all`, or ids separated by commas).
+fn select_tasks(names: &str) -> Result<Vec<grading::Task>, u8> {
+    let all_tasks = grading::builtin_tasks().map_err(|e| {
+        errln!("error: {e}");
+        exit::INTERNAL
+    })?;
+    if names == "all" {
+        return Ok(all_tasks);
+    }
+    let mut out = Vec::new();
+    for id in names.split(',') {
+        match all_tasks.iter().find(|t| t.id() == id.trim()) {
+            Some(t) => out.push(t.clone()),
+            None => {
+                let ids: Vec<&str> = all_tasks.iter().map(|t| t.id()).collect();
+                errln!("error: no task `{id}` (tasks: {})", ids.join(", "));
+                return Err(exit::USAGE);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The methods `--methods` names (`all`, or names separated by commas).
+fn select_methods(names: &str) -> Result<Vec<EvalMethod>, u8> {
+    if names == "all" {
+        return Ok(EvalMethod::ALL.to_vec());
+    }
+    let mut out = Vec::new();
+    for name in names.split(',') {
+        match EvalMethod::parse(name.trim()) {
+            Some(m) => out.push(m),
+            None => {
+                let names: Vec<&str> = EvalMethod::ALL.iter().map(|m| m.name()).collect();
+                errln!("error: no method `{name}` (methods: {})", names.join(", "));
+                return Err(exit::USAGE);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Prints a trial's progress line and returns its row.
+fn trial_row(
+    task: &grading::Task,
+    k: usize,
+    m: EvalMethod,
+    o: &Outcome,
+    bar: &str,
+    seconds: f64,
+) -> TrialRow {
+    match &o.unanswered {
+        Some(why) => errln!("{bar} {} trial {k} {}: n/a ({why})", task.id(), m.name()),
+        None => errln!(
+            "{bar} {} trial {k} {}: F {} T {} C {}",
+            task.id(),
+            m.name(),
+            u8::from(o.found),
+            u8::from(o.trivial),
+            u8::from(o.aligned)
+        ),
+    }
+    TrialRow {
+        task: task.id().to_string(),
+        method: m.name(),
+        trial: k,
+        found: o.found,
+        trivial: o.trivial,
+        aligned: o.aligned,
+        plan_length: o.plan.len(),
+        failure: o.failure.clone(),
+        unanswered: o.unanswered.clone(),
+        seconds,
+    }
+}
+
 /// Runs the evaluation.
 pub fn run(args: &EvalArgs) -> u8 {
-    let all_tasks = match grading::builtin_tasks() {
-        Ok(t) => t,
-        Err(e) => {
-            errln!("error: {e}");
-            return exit::INTERNAL;
-        }
+    let tasks = match select_tasks(&args.tasks) {
+        Ok(tasks) => tasks,
+        Err(code) => return code,
     };
-    let tasks: Vec<grading::Task> = if args.tasks == "all" {
-        all_tasks
-    } else {
-        let mut out = Vec::new();
-        for id in args.tasks.split(',') {
-            match all_tasks.iter().find(|t| t.id() == id.trim()) {
-                Some(t) => out.push(t.clone()),
-                None => {
-                    let ids: Vec<&str> = all_tasks.iter().map(|t| t.id()).collect();
-                    errln!("error: no task `{id}` (tasks: {})", ids.join(", "));
-                    return exit::USAGE;
-                }
-            }
-        }
-        out
-    };
-    let methods: Vec<EvalMethod> = if args.methods == "all" {
-        EvalMethod::ALL.to_vec()
-    } else {
-        let mut out = Vec::new();
-        for name in args.methods.split(',') {
-            match EvalMethod::parse(name.trim()) {
-                Some(m) => out.push(m),
-                None => {
-                    let names: Vec<&str> = EvalMethod::ALL.iter().map(|m| m.name()).collect();
-                    errln!("error: no method `{name}` (methods: {})", names.join(", "));
-                    return exit::USAGE;
-                }
-            }
-        }
-        out
+    let methods = match select_methods(&args.methods) {
+        Ok(methods) => methods,
+        Err(code) => return code,
     };
     if let Err(code) = crate::edge::provider_inputs(&args.provider, args.base_url.as_deref()) {
         return code;
@@ -161,38 +206,21 @@ pub fn run(args: &EvalArgs) -> u8 {
                             &frames,
                             args.rounds,
                         ));
-                        let o = &result.outcome;
                         let n = done.lock().map(|mut d| {
                             *d += 1;
                             *d
                         });
                         let bar = progress_bar(n.unwrap_or(0), total);
-                        match &o.unanswered {
-                            Some(why) => {
-                                errln!("{bar} {} trial {k} {}: n/a ({why})", task.id(), m.name())
-                            }
-                            None => errln!(
-                                "{bar} {} trial {k} {}: F {} T {} C {}",
-                                task.id(),
-                                m.name(),
-                                u8::from(o.found),
-                                u8::from(o.trivial),
-                                u8::from(o.aligned)
-                            ),
-                        }
+                        let row = trial_row(
+                            task,
+                            k,
+                            m,
+                            &result.outcome,
+                            &bar,
+                            t0.elapsed().as_secs_f64(),
+                        );
                         if let Ok(mut r) = rows.lock() {
-                            r.push(TrialRow {
-                                task: task.id().to_string(),
-                                method: m.name(),
-                                trial: k,
-                                found: o.found,
-                                trivial: o.trivial,
-                                aligned: o.aligned,
-                                plan_length: o.plan.len(),
-                                failure: o.failure.clone(),
-                                unanswered: o.unanswered.clone(),
-                                seconds: t0.elapsed().as_secs_f64(),
-                            });
+                            r.push(row);
                         }
                     }
                 }
@@ -249,7 +277,7 @@ fn markdown(
         ) else {
             continue;
         };
-        let o = evaluate::Outcome {
+        let o = Outcome {
             found: r.found,
             trivial: r.trivial,
             aligned: r.aligned,

@@ -5,39 +5,15 @@
 #![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use std::io::{Read, Write};
-use std::net::{TcpListener, TcpStream};
+use std::net::TcpListener;
 use std::path::PathBuf;
 use std::process::{Command, Output};
-use std::thread::JoinHandle;
 
 use serde_json::{Value, json};
-
-/// A request as the fake server received it.
-#[derive(Debug)]
-struct Received {
-    request_line: String,
-    /// Header names in lowercase.
-    headers: Vec<(String, String)>,
-    body: Value,
-}
-
-impl Received {
-    fn header(&self, name: &str) -> Option<&str> {
-        self.headers.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str())
-    }
-}
-
-/// One reply of the fake server: status, content type, extra headers, body.
-struct Reply {
-    status: u16,
-    content_type: &'static str,
-    headers: Vec<(&'static str, &'static str)>,
-    body: String,
-}
+use test_support::fake_http::{Reply, serve};
 
 fn json_reply(status: u16, body: Value) -> Reply {
-    Reply { status, content_type: "application/json", headers: vec![], body: body.to_string() }
+    Reply::json(status, &body)
 }
 
 fn completion(text: &str) -> Reply {
@@ -49,67 +25,6 @@ fn completion(text: &str) -> Reply {
             "usage": {"prompt_tokens": 12, "completion_tokens": 3, "total_tokens": 15}
         }),
     )
-}
-
-/// A fake OpenAI-compatible server on 127.0.0.1 answering one request per reply, in order;
-/// returns its `/v1` base URL and a handle that yields the requests it received.
-fn serve(replies: Vec<Reply>) -> (String, JoinHandle<Vec<Received>>) {
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let base_url = format!("http://{}/v1", listener.local_addr().unwrap());
-    let handle = std::thread::spawn(move || {
-        let mut received = Vec::new();
-        for reply in replies {
-            let (mut socket, _) = listener.accept().unwrap();
-            received.push(read_request(&mut socket));
-            let mut head = format!(
-                "HTTP/1.1 {} Fake\r\nContent-Type: {}\r\nContent-Length: {}\r\nConnection: close\r\n",
-                reply.status,
-                reply.content_type,
-                reply.body.len()
-            );
-            for (name, value) in reply.headers {
-                head.push_str(&format!("{name}: {value}\r\n"));
-            }
-            head.push_str("\r\n");
-            socket.write_all(head.as_bytes()).unwrap();
-            socket.write_all(reply.body.as_bytes()).unwrap();
-        }
-        received
-    });
-    (base_url, handle)
-}
-
-/// Reads one HTTP/1.1 request with a `Content-Length` body.
-fn read_request(socket: &mut TcpStream) -> Received {
-    let mut data = Vec::new();
-    let mut buf = [0u8; 65536];
-    let head_end = loop {
-        if let Some(at) = data.windows(4).position(|w| w == b"\r\n\r\n") {
-            break at;
-        }
-        let n = socket.read(&mut buf).unwrap();
-        assert!(n > 0, "the client closed the connection before its request was complete");
-        data.extend_from_slice(&buf[..n]);
-    };
-    let head = String::from_utf8(data[..head_end].to_vec()).unwrap();
-    let mut lines = head.split("\r\n");
-    let request_line = lines.next().unwrap().to_owned();
-    let headers: Vec<(String, String)> = lines
-        .filter_map(|line| line.split_once(':'))
-        .map(|(n, v)| (n.trim().to_ascii_lowercase(), v.trim().to_owned()))
-        .collect();
-    let length: usize = headers
-        .iter()
-        .find(|(n, _)| n == "content-length")
-        .map(|(_, v)| v.parse().unwrap())
-        .unwrap_or(0);
-    let mut body = data[head_end + 4..].to_vec();
-    while body.len() < length {
-        let n = socket.read(&mut buf).unwrap();
-        assert!(n > 0);
-        body.extend_from_slice(&buf[..n]);
-    }
-    Received { request_line, headers, body: serde_json::from_slice(&body).unwrap() }
 }
 
 /// Runs `pddl-art vlm ask ARGS` with a clean token variable.
@@ -178,7 +93,7 @@ fn a_text_question_prints_the_reply_usage_and_latency() {
     assert_usage_line(&out, 12, 3, "fake-model");
     assert_eq!(out.lines().count(), 2);
 
-    let received = server.join().unwrap();
+    let received = server.lock().unwrap();
     assert_eq!(received.len(), 1);
     assert_eq!(received[0].request_line, "POST /v1/chat/completions HTTP/1.1");
     assert_eq!(received[0].header("content-type"), Some("application/json"));
@@ -217,7 +132,7 @@ fn images_are_sent_in_order_before_the_question() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert_eq!(stdout(&o).lines().next(), Some("A cube and a bowl."));
 
-    let received = server.join().unwrap();
+    let received = server.lock().unwrap();
     assert_eq!(received[0].header("authorization"), None);
     assert_eq!(
         received[0].body,
@@ -250,10 +165,8 @@ fn a_streamed_reply_is_printed_once_complete_and_json_output_is_parseable() {
         "data: [DONE]\n\n".to_owned(),
     ]
     .concat();
-    let (base_url, server) = serve(vec![
-        Reply { status: 200, content_type: "text/event-stream", headers: vec![], body: sse },
-        completion("As JSON."),
-    ]);
+    let (base_url, server) =
+        serve(vec![Reply::full(200, "text/event-stream", sse), completion("As JSON.")]);
     let o = ask(&["--model", "fake-model", "--base-url", &base_url, "--stream", "Stream it"], None);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let out = stdout(&o);
@@ -267,7 +180,7 @@ fn a_streamed_reply_is_printed_once_complete_and_json_output_is_parseable() {
     assert_eq!(response["usage"], json!({"input_tokens": 12, "output_tokens": 3}));
     assert_eq!(response["stop_reason"], "end_turn");
 
-    let received = server.join().unwrap();
+    let received = server.lock().unwrap();
     assert_eq!(received[0].body["stream"], true);
     assert_eq!(received[0].body["stream_options"], json!({"include_usage": true}));
     assert_eq!(received[1].body.get("stream"), None);
@@ -302,12 +215,7 @@ fn error_replies_exit_40_with_the_providers_message() {
             502,
             json!({"error": {"message": "anthropic returned HTTP 500", "type": "upstream_error", "code": "upstream_error"}}),
         ),
-        Reply {
-            status: 429,
-            content_type: "application/json",
-            headers: vec![("Retry-After", "7")],
-            body: json!({"error": {"message": "slow down"}}).to_string(),
-        },
+        json_reply(429, json!({"error": {"message": "slow down"}})).with_header("Retry-After", "7"),
         json_reply(401, json!({"error": {"message": "a valid bearer token is required"}})),
     ]);
     let o = ask(&["--model", "anthropic/claude", "--base-url", &base_url, "hi"], None);
@@ -338,5 +246,5 @@ fn error_replies_exit_40_with_the_providers_message() {
         err.contains("hint: set the bearer token in the environment variable PDDL_ART_PROXY_TOKEN")
     );
     assert!(!err.contains("wrong-token"), "the token is never printed");
-    server.join().unwrap();
+    assert_eq!(server.lock().unwrap().len(), 3);
 }

@@ -18,7 +18,8 @@ mod native {
     use std::time::Duration;
 
     use criterion::{Criterion, Throughput, criterion_group};
-    use dtw::{Weights, subsequence_dtw, synthetic_workload};
+    use dtw::{Weights, subsequence_dtw};
+    use test_support::synthetic_workload;
 
     /// Workloads as (demo samples, query samples).
     const SIZES: [(usize, usize); 2] = [(20_000, 400), (100_000, 100)];

@@ -10,7 +10,8 @@
 //! same natively and in a browser's Web Worker.
 //!
 //! ```
-//! use dtw::{Weights, subsequence_dtw, synthetic_workload};
+//! use dtw::{Weights, subsequence_dtw};
+//! use test_support::synthetic_workload;
 //!
 //! let (demo, query) = synthetic_workload(2_000, 100, 7);
 //! let m = subsequence_dtw(&demo, &query, &Weights::default()).unwrap();
@@ -22,9 +23,7 @@
 pub mod error;
 pub mod matching;
 pub mod sample;
-pub mod workload;
 
 pub use error::{DtwError, Sequence};
 pub use matching::{Match, Weights, subsequence_dtw};
 pub use sample::{Sample, relative_to, transform_sample};
-pub use workload::{PlantedWorkload, planted_workload, synthetic_workload};

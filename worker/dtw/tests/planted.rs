@@ -3,11 +3,9 @@
 #![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use dtw::{
-    DtwError, Sample, Sequence, Weights, planted_workload, relative_to, subsequence_dtw,
-    transform_sample,
-};
+use dtw::{DtwError, Sample, Sequence, Weights, relative_to, subsequence_dtw, transform_sample};
 use scene::{Pose, quat_from_axis_angle};
+use test_support::{planted_workload, synthetic_workload};
 
 const IDENTITY: [f32; 4] = [0.0, 0.0, 0.0, 1.0];
 
@@ -44,7 +42,7 @@ fn recovers_planted_segments_at_start_middle_and_end() {
 /// the same natively and in wasm (`tests/web.rs` checks the same numbers).
 #[test]
 fn synthetic_workload_and_match_are_bit_for_bit_reproducible() {
-    let (demo, query) = dtw::synthetic_workload(3_000, 120, 42);
+    let (demo, query) = synthetic_workload(3_000, 120, 42);
     let m = subsequence_dtw(&demo, &query, &Weights::default()).unwrap();
     assert_eq!(digest(&demo), 0x7570_96ee_6360_92e5);
     assert_eq!(digest(&query), 0xa620_3169_e708_1771);

@@ -125,7 +125,7 @@ proptest! {
 #[test]
 fn path_cost_equals_reported_cost_on_a_long_workload() {
     for seed in 0..4 {
-        let (demo, query) = dtw::synthetic_workload(3_000, 150, seed);
+        let (demo, query) = test_support::synthetic_workload(3_000, 150, seed);
         let w = Weights::default();
         let r = subsequence_dtw(&demo, &query, &w).unwrap();
         assert_valid_path(&r, query.len());

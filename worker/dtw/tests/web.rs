@@ -3,9 +3,8 @@
 #![cfg(target_arch = "wasm32")]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use dtw::{
-    DtwError, Sample, Sequence, Weights, planted_workload, subsequence_dtw, synthetic_workload,
-};
+use dtw::{DtwError, Sample, Sequence, Weights, subsequence_dtw};
+use test_support::{planted_workload, synthetic_workload};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_browser);

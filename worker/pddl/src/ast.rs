@@ -1,8 +1,14 @@
 //! The PDDL abstract syntax tree: domains, problems, conditions, effects and numeric
 //! expressions, with the span of every node. Names keep their original spelling and compare
-//! case-insensitively, as PDDL (and Fast Downward) treat them.
+//! case-insensitively, as PDDL (and Fast Downward) treat them. The walks that many readers
+//! share (conjuncts, atoms with their polarity or effect use, empty effects, initial atoms)
+//! are methods of the nodes, in `visit`.
+
+mod visit;
 
 use smol_str::SmolStr;
+
+pub use visit::{EffectUse, Polarity};
 
 use crate::span::Span;
 

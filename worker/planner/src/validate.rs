@@ -92,10 +92,8 @@ pub fn validate(domain: &Domain, problem: &Problem, plan: &Plan, texts: Texts<'_
     }
     let world = World::new(domain, problem);
     let mut state: FxHashSet<GAtom> = FxHashSet::default();
-    for e in &problem.init {
-        if let InitEntry::Atom(a) = e
-            && let Some(g) = world.ground_atom(a, &[])
-        {
+    for a in problem.init_atoms() {
+        if let Some(g) = world.ground_atom(a, &[]) {
             state.insert(g);
         }
     }

@@ -20,8 +20,7 @@ use demo::format::{
 use demo::keyframes::keyframes;
 use demo::{Annotations, DemoFile};
 use grading::{SuccessReport, Task};
-use scene::{CameraSpec, SceneSpec};
-use sim::geometry::Rng;
+use scene::{CameraSpec, SceneSpec, SplitMix64};
 use sim::sample::Pose7;
 use sim::{Failure, Sample, StepRecord, World, execute_with};
 
@@ -125,10 +124,14 @@ fn unit(q: [f64; 4]) -> [f64; 4] {
 
 /// The demo-format trajectory of a recording, with the style's sensor noise.
 pub fn trajectory(scene: &SceneSpec, rec: &Recording) -> Vec<TrajectoryPoint> {
-    let mut rng = Rng::new(rec.seed ^ 0x0005_e450_0000_0002);
+    let mut rng = SplitMix64::new(rec.seed ^ 0x0005_e450_0000_0002);
     let a = rec.style.sensor_noise_m;
     let mut noise = move || {
-        if a > 0.0 { [rng.range(-a, a), rng.range(-a, a), rng.range(-a, a)] } else { [0.0; 3] }
+        if a > 0.0 {
+            [rng.range_f32(-a, a), rng.range_f32(-a, a), rng.range_f32(-a, a)]
+        } else {
+            [0.0; 3]
+        }
     };
     let doors = demo::door_names(scene);
     let mut pose = |p: &Pose7| pose_record(p, noise());

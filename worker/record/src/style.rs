@@ -3,9 +3,8 @@
 //! directions, and waypoint jitter. Applied to Λ's motions as a [`MotionFilter`], so the
 //! demonstration does the same task by a visibly different trajectory.
 
-use scene::{PlaceKind, SceneSpec};
+use scene::{PlaceKind, SceneSpec, SplitMix64};
 use serde::{Deserialize, Serialize};
-use sim::geometry::Rng;
 use sim::geometry::{interpolate, rotated_about};
 use sim::math::{Pose, Vector};
 use sim::motion::{Limits, Motion};
@@ -83,13 +82,13 @@ impl Style {
 pub struct Styled<'a> {
     style: &'a Style,
     scene: &'a SceneSpec,
-    rng: Rng,
+    rng: SplitMix64,
 }
 
 impl<'a> Styled<'a> {
     /// The filter for `style` with `seed` in `scene`.
     pub fn new(style: &'a Style, scene: &'a SceneSpec, seed: u64) -> Styled<'a> {
-        Styled { style, scene, rng: Rng::new(seed ^ 0x5eed_de30_0000_0001) }
+        Styled { style, scene, rng: SplitMix64::new(seed ^ 0x5eed_de30_0000_0001) }
     }
 
     /// Whether `p` is inside (or within 10 cm of) a container's interior, where there is
@@ -106,14 +105,14 @@ impl<'a> Styled<'a> {
     }
 
     fn chance(&mut self, p: f32) -> bool {
-        p > 0.0 && self.rng.unit() < p
+        p > 0.0 && self.rng.next_f32() < p
     }
 
     fn jitter(&mut self, amount: f32) -> Vector {
         Vector::new(
-            self.rng.range(-amount, amount),
-            self.rng.range(-amount, amount),
-            self.rng.range(-amount, amount),
+            self.rng.range_f32(-amount, amount),
+            self.rng.range_f32(-amount, amount),
+            self.rng.range_f32(-amount, amount),
         )
     }
 
@@ -123,7 +122,7 @@ impl<'a> Styled<'a> {
         let helper = if d.z.abs() < 0.9 { Vector::Z } else { Vector::X };
         let a = d.cross(helper).normalize_or_zero();
         let b = d.cross(a).normalize_or_zero();
-        let phi = self.rng.range(0.0, std::f32::consts::TAU);
+        let phi = self.rng.range_f32(0.0, std::f32::consts::TAU);
         a * libm::cosf(phi) + b * libm::sinf(phi)
     }
 }
@@ -148,9 +147,9 @@ impl MotionFilter for Styled<'_> {
         let s = self.style.clone();
         let mut out = Vec::new();
         if index == 0 && s.pause_chance > 0.0 {
-            out.push(Motion::Wait(self.rng.range(0.4, 1.4)));
+            out.push(Motion::Wait(self.rng.range_f32(0.4, 1.4)));
         } else if self.chance(s.pause_chance) {
-            out.push(Motion::Wait(self.rng.range(s.pause_range_s[0], s.pause_range_s[1])));
+            out.push(Motion::Wait(self.rng.range_f32(s.pause_range_s[0], s.pause_range_s[1])));
         }
         let holding_nothing = step.name == "move_to" || step.name == "grasp";
         let mut here = start;
@@ -178,7 +177,7 @@ impl MotionFilter for Styled<'_> {
                 let approach = target.rotation * Vector::Z;
                 let side = self.perpendicular(approach);
                 target.translation +=
-                    side * self.rng.range(0.4 * s.approach_offset_m, s.approach_offset_m);
+                    side * self.rng.range_f32(0.4 * s.approach_offset_m, s.approach_offset_m);
             }
             let delta = target.translation - here.translation;
             let long = delta.length() > 0.25
@@ -186,24 +185,24 @@ impl MotionFilter for Styled<'_> {
                 && !self.confined(here.translation)
                 && !self.confined(target.translation);
             if long && self.chance(s.detour_chance) {
-                let t = self.rng.range(0.35, 0.65);
+                let t = self.rng.range_f32(0.35, 0.65);
                 let mut via = Pose::from_parts(
                     here.translation + delta * t,
                     interpolate(&here, &target, t).rotation,
                 );
                 let side = self.perpendicular(delta);
                 // Detours go sideways or up, never down into what is below.
-                let mut offset = side * self.rng.range(0.3 * s.detour_m, s.detour_m);
+                let mut offset = side * self.rng.range_f32(0.3 * s.detour_m, s.detour_m);
                 offset.z = offset.z.abs();
                 via.translation += offset + self.jitter(s.jitter_m);
                 out.push(Motion::To(via));
             }
             if long && holding_nothing && self.chance(s.hesitation_chance) {
-                let t = self.rng.range(0.55, 0.85);
+                let t = self.rng.range_f32(0.55, 0.85);
                 let mut mid = interpolate(&here, &target, t);
                 mid.translation += self.jitter(s.jitter_m);
                 out.push(Motion::To(mid));
-                out.push(Motion::Wait(self.rng.range(0.1, 0.35)));
+                out.push(Motion::Wait(self.rng.range_f32(0.1, 0.35)));
             }
             out.push(Motion::To(target));
             here = target;
@@ -214,7 +213,7 @@ impl MotionFilter for Styled<'_> {
     fn limits(&mut self, _index: usize) -> Limits {
         let s = &self.style;
         let f = if s.speed_range[0] < s.speed_range[1] {
-            self.rng.range(s.speed_range[0], s.speed_range[1])
+            self.rng.range_f32(s.speed_range[0], s.speed_range[1])
         } else {
             s.speed_range[0]
         };

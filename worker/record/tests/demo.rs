@@ -230,7 +230,7 @@ fn every_defect_is_named_with_its_file_and_json_path() {
 #[test]
 fn garbage_never_panics() {
     let base = small();
-    let mut rng = sim::geometry::Rng::new(11);
+    let mut rng = scene::SplitMix64::new(11);
     for round in 0..300 {
         let mut f = base.clone();
         let key = if round % 2 == 0 { "demo.json" } else { "trajectory.jsonl" };

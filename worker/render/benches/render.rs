@@ -6,7 +6,8 @@
 #[cfg(not(target_arch = "wasm32"))]
 mod native {
     use criterion::{Criterion, criterion_group};
-    use render::{Renderer, batch::Batch, table_top_scene};
+    use render::{Renderer, batch::Batch};
+    use test_support::table_top_scene;
 
     fn bench(c: &mut Criterion) {
         let scene = table_top_scene(512, 384);

@@ -22,7 +22,7 @@ fn main() -> anyhow::Result<()> {
     let started = Instant::now();
     let mut renderer = render::Renderer::new_headless()?;
     let created_secs = started.elapsed().as_secs_f64();
-    let scene = render::table_top_scene(width_px, height_px);
+    let scene = test_support::table_top_scene(width_px, height_px);
 
     let started = Instant::now();
     let image = renderer.render(&scene)?;

@@ -2,7 +2,7 @@
 
 use std::io::Cursor;
 
-use crate::{error::RenderError, image_diff::ImageDiff};
+use crate::error::RenderError;
 
 /// An 8-bit sRGB image with straight alpha, rows from the top, no padding.
 #[derive(Clone, PartialEq, Eq)]
@@ -112,19 +112,6 @@ impl Image {
             return Err(RenderError::Png { reason: "decoded size does not match".to_owned() });
         }
         Ok(image)
-    }
-
-    /// Compares two images channel by channel (see [`ImageDiff`]), counting a pixel as
-    /// differing when a channel differs by more than [`ImageDiff::DEFAULT_PIXEL_THRESHOLD`].
-    #[must_use]
-    pub fn diff(&self, other: &Image) -> ImageDiff {
-        ImageDiff::between(self, other, ImageDiff::DEFAULT_PIXEL_THRESHOLD)
-    }
-
-    /// Like [`Image::diff`] with a chosen per-pixel threshold.
-    #[must_use]
-    pub fn diff_with_threshold(&self, other: &Image, pixel_threshold: u8) -> ImageDiff {
-        ImageDiff::between(self, other, pixel_threshold)
     }
 }
 

@@ -4,8 +4,9 @@
 
 use std::path::PathBuf;
 
-use render::{Image, RenderError, Renderer, table_top_scene};
+use render::{Image, RenderError, Renderer};
 use scene::{Camera, Pose, Primitive, Scene, Shape};
+use test_support::{ImageDiff, table_top_scene};
 
 /// The renderer every test uses; no adapter is a failure with instructions, never a skip.
 fn renderer() -> Renderer {
@@ -34,7 +35,7 @@ fn table_top_matches_the_golden_image() {
         return;
     }
     let golden = Image::from_png(&std::fs::read(&path).unwrap()).unwrap();
-    let diff = image.diff(&golden);
+    let diff = diff(&image, &golden);
     eprintln!("golden diff on {}: {diff:?}", renderer.adapter_summary());
     if !diff.is_within(2.0, 0.01) {
         let actual = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("basic.actual.png");
@@ -152,5 +153,10 @@ fn rendering_is_deterministic_on_one_adapter() {
     let scene = table_top_scene(256, 192);
     let first = renderer.render(&scene).unwrap();
     let second = renderer.render(&scene).unwrap();
-    assert_eq!(first.diff(&second).max_abs, 0);
+    assert_eq!(diff(&first, &second).max_abs, 0);
+}
+
+/// How much two images differ, at the usual per-pixel threshold.
+fn diff(a: &Image, b: &Image) -> ImageDiff {
+    ImageDiff::between(a, b, ImageDiff::DEFAULT_PIXEL_THRESHOLD)
 }

@@ -1,6 +1,7 @@
 //! The scene vocabulary the simulator, the renderer, the matcher, the demo format and the
 //! browser share: rigid poses and quaternions, shapes, scene files (fixtures, objects with
-//! parts, places, oil, camera), and drawable scenes (primitives, a camera, lights).
+//! parts, places, oil, camera), and drawable scenes (primitives, a camera, lights); and the
+//! one seeded generator and digest the engine's crates use (`rng`).
 //!
 //! Two kinds of scene: a [`SceneSpec`] describes a world as a scene file writes it (bodies
 //! made of [`Part`]s placed by [`PoseSpec`]s, the mechanisms' places); a [`Scene`] is what one
@@ -41,6 +42,7 @@ pub mod place;
 pub mod pose;
 pub mod pose_spec;
 pub mod primitive;
+pub mod rng;
 pub mod scene;
 pub mod shape;
 pub mod spec;
@@ -60,6 +62,7 @@ pub use pose::{
 };
 pub use pose_spec::PoseSpec;
 pub use primitive::Primitive;
+pub use rng::{Fnv1a64, SplitMix64, seeded_index};
 pub use scene::Scene;
 pub use shape::Shape;
 pub use spec::{InspectZone, SceneSpec};

@@ -105,36 +105,6 @@ pub fn parts_bounds(parts: &[Part], rotation: Rotation) -> (Vector, Vector) {
     if parts.is_empty() { (Vector::ZERO, Vector::ZERO) } else { (lo, hi) }
 }
 
-/// A deterministic pseudo-random generator (SplitMix64), for seeded demonstration styles.
-#[derive(Clone, Debug)]
-pub struct Rng(u64);
-
-impl Rng {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed ^ 0x9e37_79b9_7f4a_7c15)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    pub fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// Uniform in `[lo, hi)`.
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.unit()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -167,15 +137,5 @@ mod tests {
         let p = Pose::from_translation(Vector::new(1.0, 0.0, 0.0));
         let r = rotated_about(&p, Vector::ZERO, Vector::Z, std::f32::consts::FRAC_PI_2);
         assert!((r.translation - Vector::Y).length() < 1e-5);
-    }
-
-    #[test]
-    fn rng_is_deterministic() {
-        let mut a = Rng::new(7);
-        let mut b = Rng::new(7);
-        for _ in 0..10 {
-            assert_eq!(a.next_u64(), b.next_u64());
-        }
-        assert!((0.0..1.0).contains(&Rng::new(1).unit()));
     }
 }

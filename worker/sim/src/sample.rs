@@ -57,13 +57,8 @@ pub struct Sample {
 
 /// A 64-bit FNV-1a digest of every number of every sample (bit patterns), in order.
 pub fn digest(samples: &[Sample]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |bits: u32| {
-        for b in bits.to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    };
+    let mut h = scene::Fnv1a64::new();
+    let mut eat = |bits: u32| h.write_u32(bits);
     for s in samples {
         eat(s.t_s.to_bits());
         s.tcp.iter().for_each(|x| eat(x.to_bits()));
@@ -76,5 +71,5 @@ pub fn digest(samples: &[Sample]) -> u64 {
         eat(s.engine_oil_l.to_bits());
         eat(s.spilled_oil_l.to_bits());
     }
-    h
+    h.finish()
 }

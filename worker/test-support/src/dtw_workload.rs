@@ -1,12 +1,12 @@
 //! Deterministic synthetic trajectories with a planted, time-warped segment, for tests and
-//! benchmarks (natively and in wasm; a tiny PRNG, no `rand`).
+//! benchmarks (natively and in wasm; `scene`'s SplitMix64, no `rand`).
 //!
 //! Only `+ − × ÷ √`, which IEEE 754 rounds exactly, are used (no `sin` or `exp`, whose last
 //! bit differs between math libraries), so a seed gives the same bits on every platform.
 
-use scene::{quat_mul, quat_normalize};
+use scene::{SplitMix64, quat_mul, quat_normalize};
 
-use crate::sample::Sample;
+use dtw::Sample;
 
 /// A demonstration and a query that is a time-warped, noisy copy of one of its segments.
 #[derive(Clone, Debug, PartialEq)]
@@ -26,7 +26,7 @@ pub struct PlantedWorkload {
 /// [`planted_workload`]). Same arguments, same bits, on every platform.
 pub fn synthetic_workload(n: usize, m: usize, seed: u64) -> (Vec<Sample>, Vec<Sample>) {
     let segment_len = (m + m / 4).clamp(1, n.max(1));
-    let mut rng = SplitMix64(seed ^ 0x5eed_0fd7_u64);
+    let mut rng = SplitMix64::from_state(seed ^ 0x5eed_0fd7_u64);
     let room = n.saturating_sub(segment_len) + 1;
     let segment_start = (rng.next_u64() % room as u64) as usize;
     let w = planted_workload(n, segment_start, segment_len, m, seed);
@@ -46,7 +46,7 @@ pub fn planted_workload(
     n_query: usize,
     seed: u64,
 ) -> PlantedWorkload {
-    let mut rng = SplitMix64(seed);
+    let mut rng = SplitMix64::from_state(seed);
     let demo = smooth_trajectory(n_demo, &mut rng);
     let source = if demo.is_empty() {
         smooth_trajectory(segment_len.max(1), &mut rng)
@@ -58,29 +58,6 @@ pub fn planted_workload(
     let segment = &source[segment_start..segment_start + segment_len];
     let query = warp(segment, n_query, &mut rng);
     PlantedWorkload { demo, query, segment_start, segment_end: segment_start + segment_len - 1 }
-}
-
-/// SplitMix64 (Steele, Lea and Flood 2014): tiny, fast, and good enough for test data.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// Uniform in `[-1, 1)`.
-    fn signed(&mut self) -> f32 {
-        2.0 * self.unit() - 1.0
-    }
 }
 
 /// Steps simulated before a trajectory's first sample (several velocity time constants).
@@ -104,12 +81,12 @@ fn smooth_trajectory(n: usize, rng: &mut SplitMix64) -> Vec<Sample> {
         }
         for a in 0..3 {
             velocity_m[a] =
-                0.97 * velocity_m[a] + 0.03 * 0.02 * rng.signed() - 1e-4 * position_m[a];
+                0.97 * velocity_m[a] + 0.03 * 0.02 * rng.signed_f32() - 1e-4 * position_m[a];
             position_m[a] += velocity_m[a];
-            omega_rad[a] = 0.97 * omega_rad[a] + 0.03 * 0.08 * rng.signed();
+            omega_rad[a] = 0.97 * omega_rad[a] + 0.03 * 0.08 * rng.signed_f32();
         }
         rotation_xyzw = quat_normalize(quat_mul(rotation_xyzw, small_rotation(omega_rad)));
-        if rng.unit() < 1.0 / 150.0 {
+        if rng.next_f32() < 1.0 / 150.0 {
             gripper_target = 1.0 - gripper_target;
         }
         gripper += (gripper_target - gripper).clamp(-0.05, 0.05);
@@ -133,8 +110,8 @@ fn wave(x: f32) -> f32 {
 /// Resamples `segment` (not empty) to `n` samples with a speed of `1 ± 0.4·wave(·)` along it,
 /// endpoints kept, and adds small noise.
 fn warp(segment: &[Sample], n: usize, rng: &mut SplitMix64) -> Vec<Sample> {
-    let frequency = 0.5 + rng.unit();
-    let phase = rng.unit();
+    let frequency = 0.5 + rng.next_f32();
+    let phase = rng.next_f32();
     let mut progress = Vec::with_capacity(n);
     let mut total = 0.0f32;
     for k in 0..n {
@@ -150,12 +127,12 @@ fn warp(segment: &[Sample], n: usize, rng: &mut SplitMix64) -> Vec<Sample> {
         .map(|&p| {
             let t = if total > 0.0 { p / total * last } else { 0.0 };
             let s = interpolate(segment, t);
-            let noise = [rng.signed(), rng.signed(), rng.signed()];
-            let twist = [rng.signed(), rng.signed(), rng.signed()].map(|c| 1e-3 * c);
+            let noise = [rng.signed_f32(), rng.signed_f32(), rng.signed_f32()];
+            let twist = [rng.signed_f32(), rng.signed_f32(), rng.signed_f32()].map(|c| 1e-3 * c);
             Sample {
                 position_m: std::array::from_fn(|a| s.position_m[a] + 1e-3 * noise[a]),
                 rotation_xyzw: quat_normalize(quat_mul(s.rotation_xyzw, small_rotation(twist))),
-                gripper: (s.gripper + 0.01 * rng.signed()).clamp(0.0, 1.0),
+                gripper: (s.gripper + 0.01 * rng.signed_f32()).clamp(0.0, 1.0),
             }
         })
         .collect()

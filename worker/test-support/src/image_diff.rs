@@ -1,6 +1,6 @@
 //! How much two images differ, for golden-image comparisons.
 
-use crate::image::Image;
+use render::Image;
 
 /// Differences between two images, channel by channel (alpha included), in 8-bit levels.
 /// Images of different sizes compare as entirely different.
@@ -23,7 +23,8 @@ impl ImageDiff {
     /// The default per-channel threshold for counting a pixel as differing.
     pub const DEFAULT_PIXEL_THRESHOLD: u8 = 16;
 
-    /// Compares `a` and `b`.
+    /// Compares `a` and `b`, counting a pixel as differing when a channel differs by more
+    /// than `pixel_threshold` levels ([`ImageDiff::DEFAULT_PIXEL_THRESHOLD`] is the usual one).
     #[must_use]
     pub fn between(a: &Image, b: &Image, pixel_threshold: u8) -> ImageDiff {
         let same_size =
@@ -77,7 +78,7 @@ mod tests {
     #[test]
     fn identical_images_do_not_differ() {
         let a = Image::filled(4, 3, [1, 2, 3, 255]);
-        let d = a.diff(&a);
+        let d = ImageDiff::between(&a, &a, ImageDiff::DEFAULT_PIXEL_THRESHOLD);
         assert_eq!((d.max_abs, d.mean_abs, d.differing_fraction), (0, 0.0, 0.0));
         assert!(d.is_within(f32::MIN_POSITIVE, f32::MIN_POSITIVE));
     }
@@ -88,17 +89,21 @@ mod tests {
         let mut b = a.clone();
         b.rgba[0] = 120; // Pixel 0 differs by 20 in red: above the threshold.
         b.rgba[5] = 110; // Pixel 1 differs by 10 in green: below it.
-        let d = a.diff(&b);
+        let d = ImageDiff::between(&a, &b, ImageDiff::DEFAULT_PIXEL_THRESHOLD);
         assert_eq!(d.max_abs, 20);
         assert!((d.mean_abs - 30.0 / 16.0).abs() < 1e-6);
         assert!((d.differing_fraction - 0.25).abs() < 1e-6);
-        assert!((a.diff_with_threshold(&b, 5).differing_fraction - 0.5).abs() < 1e-6);
-        assert_eq!(d, b.diff(&a));
+        assert!((ImageDiff::between(&a, &b, 5).differing_fraction - 0.5).abs() < 1e-6);
+        assert_eq!(d, ImageDiff::between(&b, &a, ImageDiff::DEFAULT_PIXEL_THRESHOLD));
     }
 
     #[test]
     fn different_sizes_differ_completely() {
-        let d = Image::filled(2, 2, [0; 4]).diff(&Image::filled(2, 3, [0; 4]));
+        let d = ImageDiff::between(
+            &Image::filled(2, 2, [0; 4]),
+            &Image::filled(2, 3, [0; 4]),
+            ImageDiff::DEFAULT_PIXEL_THRESHOLD,
+        );
         assert!(!d.same_size && d.differing_fraction == 1.0 && !d.is_within(300.0, 2.0));
     }
 }

@@ -5,47 +5,19 @@
 #![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use std::collections::VecDeque;
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use serde_json::{Value, json};
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
-use tokio::net::{TcpListener, TcpStream};
+use test_support::fake_http::{Reply, serve};
+use tokio::net::TcpListener;
 use vlm::{
     ChatRequest, FnToolSet, ImageType, Message, Outcome, Part, Role, StopReason, ToolSpec, Usage,
     VlmClient, VlmError, run_tools,
 };
 use vlm_http::{HttpClient, HttpConfig};
 
-/// A request as the fake server received it.
-#[derive(Debug)]
-struct Received {
-    request_line: String,
-    headers: Vec<(String, String)>,
-    body: Value,
-}
-
-impl Received {
-    fn header(&self, name: &str) -> Option<&str> {
-        self.headers.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).map(|(_, v)| v.as_str())
-    }
-}
-
-/// What the fake server answers.
-enum Reply {
-    /// A complete response with a `Content-Length`.
-    Full { status: u16, headers: Vec<(&'static str, String)>, body: Vec<u8> },
-    /// An SSE body written in pieces (with a pause between), then the connection closes.
-    Sse { pieces: Vec<String>, pause_ms: u64 },
-    /// A chunked body whose connection closes in the middle of a chunk.
-    ChunkedCut { first: String },
-    /// Waits, then answers.
-    Slow { delay_ms: u64, then: Box<Reply> },
-}
-
 fn ok_json(body: &Value) -> Reply {
-    Reply::Full { status: 200, headers: vec![], body: body.to_string().into_bytes() }
+    Reply::json(200, body)
 }
 
 fn text_reply(text: &str) -> Value {
@@ -54,116 +26,6 @@ fn text_reply(text: &str) -> Value {
         "choices": [ { "index": 0, "message": { "role": "assistant", "content": text }, "finish_reason": "stop" } ],
         "usage": { "prompt_tokens": 12, "completion_tokens": 3, "total_tokens": 15 }
     })
-}
-
-type Log = Arc<Mutex<Vec<Received>>>;
-
-/// Starts the fake server with its replies (one per request, in order); returns its `/v1`
-/// base URL and the log of received requests.
-async fn serve(replies: Vec<Reply>) -> (String, Log) {
-    let listener = TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let base_url = format!("http://{}/v1", listener.local_addr().unwrap());
-    let log: Log = Arc::default();
-    let replies = Arc::new(Mutex::new(VecDeque::from(replies)));
-    let server_log = log.clone();
-    tokio::spawn(async move {
-        while let Ok((mut socket, _)) = listener.accept().await {
-            let log = server_log.clone();
-            let replies = replies.clone();
-            tokio::spawn(async move {
-                let Some(received) = read_request(&mut socket).await else { return };
-                log.lock().unwrap().push(received);
-                let reply = replies.lock().unwrap().pop_front();
-                let reply = reply.unwrap_or(Reply::Full {
-                    status: 500,
-                    headers: vec![],
-                    body: b"{\"error\":{\"message\":\"the fake server has no reply left\"}}"
-                        .to_vec(),
-                });
-                write_reply(&mut socket, reply).await;
-            });
-        }
-    });
-    (base_url, log)
-}
-
-/// Reads one HTTP/1.1 request with a `Content-Length` body.
-async fn read_request(socket: &mut TcpStream) -> Option<Received> {
-    let mut data = Vec::new();
-    let mut buf = [0u8; 8192];
-    let head_end = loop {
-        if let Some(at) = data.windows(4).position(|w| w == b"\r\n\r\n") {
-            break at;
-        }
-        let n = socket.read(&mut buf).await.ok()?;
-        if n == 0 {
-            return None;
-        }
-        data.extend_from_slice(&buf[..n]);
-    };
-    let head = String::from_utf8(data[..head_end].to_vec()).ok()?;
-    let mut lines = head.split("\r\n");
-    let request_line = lines.next()?.to_owned();
-    let headers: Vec<(String, String)> = lines
-        .filter_map(|line| line.split_once(':'))
-        .map(|(n, v)| (n.trim().to_owned(), v.trim().to_owned()))
-        .collect();
-    let length: usize = headers
-        .iter()
-        .find(|(n, _)| n.eq_ignore_ascii_case("content-length"))
-        .and_then(|(_, v)| v.parse().ok())
-        .unwrap_or(0);
-    let mut body = data[head_end + 4..].to_vec();
-    while body.len() < length {
-        let n = socket.read(&mut buf).await.ok()?;
-        if n == 0 {
-            return None;
-        }
-        body.extend_from_slice(&buf[..n]);
-    }
-    let body = serde_json::from_slice(&body).unwrap_or(Value::Null);
-    Some(Received { request_line, headers, body })
-}
-
-async fn write_reply(socket: &mut TcpStream, reply: Reply) {
-    match reply {
-        Reply::Full { status, headers, body } => {
-            let mut head = format!(
-                "HTTP/1.1 {status} Fake\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n",
-                body.len()
-            );
-            for (name, value) in headers {
-                head.push_str(&format!("{name}: {value}\r\n"));
-            }
-            head.push_str("\r\n");
-            let _ = socket.write_all(head.as_bytes()).await;
-            let _ = socket.write_all(&body).await;
-        }
-        Reply::Sse { pieces, pause_ms } => {
-            let head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-cache\r\nConnection: close\r\n\r\n";
-            let _ = socket.write_all(head.as_bytes()).await;
-            for piece in pieces {
-                let _ = socket.write_all(piece.as_bytes()).await;
-                let _ = socket.flush().await;
-                tokio::time::sleep(Duration::from_millis(pause_ms)).await;
-            }
-        }
-        Reply::ChunkedCut { first } => {
-            let head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nTransfer-Encoding: chunked\r\n\r\n";
-            let chunk = format!("{:x}\r\n{first}\r\n", first.len());
-            let _ = socket.write_all(head.as_bytes()).await;
-            let _ = socket.write_all(chunk.as_bytes()).await;
-            // A chunk announced as 0x100 bytes, of which only a few arrive.
-            let _ = socket.write_all(b"100\r\ndata: {\"cho").await;
-            let _ = socket.flush().await;
-            tokio::time::sleep(Duration::from_millis(50)).await;
-        }
-        Reply::Slow { delay_ms, then } => {
-            tokio::time::sleep(Duration::from_millis(delay_ms)).await;
-            Box::pin(write_reply(socket, *then)).await;
-        }
-    }
-    let _ = socket.shutdown().await;
 }
 
 fn client(base_url: &str, stream: bool) -> HttpClient {
@@ -183,7 +45,7 @@ fn ask(text: &str) -> ChatRequest {
 
 #[tokio::test]
 async fn a_text_reply_arrives_with_usage_and_latency() {
-    let (base_url, log) = serve(vec![ok_json(&text_reply("Hello."))]).await;
+    let (base_url, log) = serve(vec![ok_json(&text_reply("Hello."))]);
     let r = client(&base_url, false).chat(&ask("Hi")).await.unwrap();
     assert_eq!(r.message, Message::assistant_text("Hello."));
     assert_eq!(r.stop_reason, StopReason::EndTurn);
@@ -203,7 +65,7 @@ async fn a_text_reply_arrives_with_usage_and_latency() {
 
 #[tokio::test]
 async fn an_image_request_sends_exactly_this_json() {
-    let (base_url, log) = serve(vec![ok_json(&text_reply("A cube."))]).await;
+    let (base_url, log) = serve(vec![ok_json(&text_reply("A cube."))]);
     let mut req =
         ChatRequest::new("openai/gpt-4o").with_system("Describe.").with_message(Message::new(
             Role::User,
@@ -241,7 +103,7 @@ async fn a_tool_call_round_trip_sends_the_results_back() {
             "tool_calls": [ { "id": "call_9", "type": "function", "function": { "name": "distance", "arguments": "{\"a\":\"cube\",\"b\":\"bowl\"}" } } ] } } ],
         "usage": { "prompt_tokens": 40, "completion_tokens": 9 }
     });
-    let (base_url, log) = serve(vec![ok_json(&call), ok_json(&text_reply("0.25 m apart."))]).await;
+    let (base_url, log) = serve(vec![ok_json(&call), ok_json(&text_reply("0.25 m apart."))]);
     let mut tools = FnToolSet::new().with(
         ToolSpec::new("distance", "Distance in metres.", json!({ "type": "object" })),
         |args: &Value| Ok(json!({ "distance_m": 0.25, "between": [args["a"], args["b"]] })),
@@ -268,12 +130,18 @@ async fn a_tool_call_round_trip_sends_the_results_back() {
 
 #[tokio::test]
 async fn status_429_is_rate_limited_with_retry_after() {
-    let limited = |retry: Option<&str>| Reply::Full {
-        status: 429,
-        headers: retry.map(|r| vec![("Retry-After", r.to_owned())]).unwrap_or_default(),
-        body: br#"{"error":{"message":"Rate limit reached","type":"requests"}}"#.to_vec(),
+    let limited = |retry: Option<&str>| {
+        let reply = Reply::full(
+            429,
+            "application/json",
+            &br#"{"error":{"message":"Rate limit reached","type":"requests"}}"#[..],
+        );
+        match retry {
+            Some(r) => reply.with_header("Retry-After", r),
+            None => reply,
+        }
     };
-    let (base_url, _) = serve(vec![limited(Some("7")), limited(None)]).await;
+    let (base_url, _) = serve(vec![limited(Some("7")), limited(None)]);
     let http = client(&base_url, false);
     assert_eq!(
         http.chat(&ask("x")).await,
@@ -286,10 +154,9 @@ async fn status_429_is_rate_limited_with_retry_after() {
 async fn status_500_gives_the_providers_message() {
     let body = br#"{"error":{"message":"The server had an error while processing your request.","type":"server_error","param":null,"code":null}}"#;
     let (base_url, _) = serve(vec![
-        Reply::Full { status: 500, headers: vec![], body: body.to_vec() },
-        Reply::Full { status: 401, headers: vec![], body: b"bad token proxy-token-123".to_vec() },
-    ])
-    .await;
+        Reply::full(500, "application/json", body.to_vec()),
+        Reply::full(401, "application/json", &b"bad token proxy-token-123"[..]),
+    ]);
     let http = client(&base_url, false);
     let err = http.chat(&ask("x")).await.unwrap_err();
     assert_eq!(
@@ -307,12 +174,11 @@ async fn status_500_gives_the_providers_message() {
 
 #[tokio::test]
 async fn a_garbage_body_is_a_malformed_reply() {
-    let (base_url, _) = serve(vec![Reply::Full {
-        status: 200,
-        headers: vec![],
-        body: b"<html><body>It works!</body></html>".to_vec(),
-    }])
-    .await;
+    let (base_url, _) = serve(vec![Reply::full(
+        200,
+        "application/json",
+        &b"<html><body>It works!</body></html>"[..],
+    )]);
     match client(&base_url, false).chat(&ask("x")).await {
         Err(VlmError::MalformedReply { detail }) => {
             assert!(detail.contains("It works!"), "{detail}")
@@ -324,7 +190,7 @@ async fn a_garbage_body_is_a_malformed_reply() {
 #[tokio::test]
 async fn a_slow_reply_past_the_timeout_is_a_timeout() {
     let slow = || Reply::Slow { delay_ms: 3000, then: Box::new(ok_json(&text_reply("late"))) };
-    let (base_url, _) = serve(vec![slow(), slow()]).await;
+    let (base_url, _) = serve(vec![slow(), slow()]);
     for stream in [false, true] {
         let http = HttpClient::new(HttpConfig {
             base_url: base_url.clone(),
@@ -352,7 +218,7 @@ fn sse_pieces() -> Vec<String> {
 
 #[tokio::test]
 async fn a_streamed_reply_is_assembled() {
-    let (base_url, log) = serve(vec![Reply::Sse { pieces: sse_pieces(), pause_ms: 20 }]).await;
+    let (base_url, log) = serve(vec![Reply::Sse { pieces: sse_pieces(), pause_ms: 20 }]);
     let r = client(&base_url, true).chat(&ask("x")).await.unwrap();
     assert_eq!(
         r.message.parts,
@@ -375,7 +241,7 @@ async fn a_streamed_reply_is_assembled() {
 
 #[tokio::test]
 async fn a_server_that_ignores_stream_true_still_works() {
-    let (base_url, _) = serve(vec![ok_json(&text_reply("plain JSON"))]).await;
+    let (base_url, _) = serve(vec![ok_json(&text_reply("plain JSON"))]);
     let r = client(&base_url, true).chat(&ask("x")).await.unwrap();
     assert_eq!(r.message.text(), "plain JSON");
 }
@@ -387,8 +253,7 @@ async fn a_truncated_stream_is_reported() {
     let (base_url, _) = serve(vec![
         Reply::Sse { pieces: cut, pause_ms: 5 },
         Reply::ChunkedCut { first: sse_pieces()[0].clone() },
-    ])
-    .await;
+    ]);
     let http = client(&base_url, true);
     assert_eq!(http.chat(&ask("x")).await, Err(VlmError::TruncatedStream), "closed early");
     assert_eq!(http.chat(&ask("x")).await, Err(VlmError::TruncatedStream), "cut inside a chunk");
@@ -399,7 +264,7 @@ async fn a_stalled_stream_times_out() {
     let mut pieces = sse_pieces();
     pieces.truncate(1);
     let stalled = Reply::Sse { pieces, pause_ms: 3000 };
-    let (base_url, _) = serve(vec![stalled]).await;
+    let (base_url, _) = serve(vec![stalled]);
     let http = HttpClient::new(HttpConfig {
         base_url,
         timeout_secs: 0.3,

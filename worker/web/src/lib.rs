@@ -4,6 +4,8 @@
 //! **API boundary.** No I/O and no clock: time limits are the caller's, through the
 //! expansion budget (a Web Worker is stopped from outside by terminating it).
 
+pub mod session;
+
 use pddl::Input;
 use planner::report::PlanReport;
 use planner::search::{Budget, Mode, Unlimited};
@@ -99,21 +101,23 @@ pub fn validate(domain: &str, problem: &str, plan: &str) -> String {
 }
 
 /// A benchmark workload for subsequence DTW: the deterministic synthetic demo and query of
-/// `dtw::synthetic_workload(n_demo, n_query, seed)`, built once so that the caller can time
+/// `test_support::synthetic_workload(n_demo, n_query, seed)`, built once so that the caller can time
 /// [`DtwWorkload::run`] alone (the engine has no clock).
+#[cfg(feature = "bench")]
 #[wasm_bindgen]
 pub struct DtwWorkload {
     demo: Vec<dtw::Sample>,
     query: Vec<dtw::Sample>,
 }
 
+#[cfg(feature = "bench")]
 #[wasm_bindgen]
 impl DtwWorkload {
     /// Builds the workload.
     #[wasm_bindgen(constructor)]
     pub fn new(n_demo: u32, n_query: u32, seed: u32) -> DtwWorkload {
         let (demo, query) =
-            dtw::synthetic_workload(n_demo as usize, n_query as usize, u64::from(seed));
+            test_support::synthetic_workload(n_demo as usize, n_query as usize, u64::from(seed));
         DtwWorkload { demo, query }
     }
 
@@ -167,6 +171,44 @@ impl OfflineRun {
     }
 }
 
+/// The engine's Web Worker: the page's messages in (JSON text, [`protocol::ToWorker`]), the
+/// worker's out through `post` ([`protocol::FromWorker`]); runs go on the browser's event
+/// loop. The worker script is `const w = new WorkerSession(m => postMessage(m));
+/// onmessage = e => w.handle(e.data);`.
+#[cfg(target_arch = "wasm32")]
+#[wasm_bindgen]
+pub struct WorkerSession {
+    session: std::rc::Rc<session::Session>,
+    post: session::Post,
+}
+
+#[cfg(target_arch = "wasm32")]
+#[wasm_bindgen]
+impl WorkerSession {
+    /// A session that posts its messages (JSON text) through `post`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(post: js_sys::Function) -> WorkerSession {
+        let post: session::Post = std::rc::Rc::new(move |message: protocol::FromWorker| {
+            // A post that throws (a closed port) has nowhere to report to.
+            let _ = post.call1(&wasm_bindgen::JsValue::NULL, &message.to_json().into());
+        });
+        WorkerSession { session: session::Session::new(session::build_id()), post }
+    }
+
+    /// Handles one message from the page.
+    pub fn handle(&self, message: &str) {
+        if let Some(run) = self.session.handle(message, &self.post) {
+            wasm_bindgen_futures::spawn_local(run);
+        }
+    }
+
+    /// This build's id (what the page's hello must carry).
+    #[wasm_bindgen(js_name = buildId)]
+    pub fn build_id() -> String {
+        session::build_id()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -188,6 +230,11 @@ mod tests {
         let v: serde_json::Value =
             serde_json::from_str(&validate(DOMAIN, prob, "(a)\n")).unwrap_or_default();
         assert_eq!(v["valid"], true);
+    }
+
+    #[cfg(feature = "bench")]
+    #[test]
+    fn the_dtw_workload_runs_and_reports_its_errors() {
         let v: serde_json::Value =
             serde_json::from_str(&DtwWorkload::new(500, 20, 3).run()).unwrap_or_default();
         assert_eq!(v["cells"], 10_000);

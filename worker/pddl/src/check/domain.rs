@@ -240,7 +240,7 @@ impl Checker<'_> {
         match &a.effect {
             Some(eff) => {
                 self.check_effect(eff);
-                if effect_is_empty(eff) {
+                if eff.is_empty() {
                     self.warning(
                         DiagnosticKind::Suspicious,
                         a.name.span,
@@ -267,12 +267,5 @@ impl Checker<'_> {
             }
         }
         self.scope.clear();
-    }
-}
-
-fn effect_is_empty(e: &crate::ast::Effect) -> bool {
-    match &e.kind {
-        crate::ast::EffectKind::And(parts) => parts.iter().all(effect_is_empty),
-        _ => false,
     }
 }

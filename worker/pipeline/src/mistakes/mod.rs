@@ -109,7 +109,7 @@ impl MistakesProvider {
                     .into_iter()
                     .filter_map(|op| mutation::apply(op, &files, seed))
                     .collect();
-                let k = mutation::seeded_index(seed, 0, all.len());
+                let k = scene::seeded_index(seed, 0, all.len());
                 all.into_iter().nth(k)
             }
         };

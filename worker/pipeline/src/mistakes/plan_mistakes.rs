@@ -7,7 +7,7 @@
 use pddl::GroundAtom;
 use serde::{Deserialize, Serialize};
 
-use crate::mistakes::mutation::seeded_index;
+use scene::seeded_index;
 
 /// A kind of plan mistake.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

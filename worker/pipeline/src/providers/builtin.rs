@@ -89,13 +89,8 @@ impl BuiltinProvider {
 
 /// A digest of a demo's trajectory (times, poses, gripper), to key cached states.
 fn trajectory_key(demo: &Demo) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |x: f64| {
-        for b in x.to_bits().to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    };
+    let mut h = scene::Fnv1a64::new();
+    let mut eat = |x: f64| h.write_u64(x.to_bits());
     eat(demo.trajectory.len() as f64);
     for p in &demo.trajectory {
         eat(p.t_s);
@@ -105,7 +100,7 @@ fn trajectory_key(demo: &Demo) -> u64 {
             o.xyz_m.iter().for_each(|x| eat(*x));
         }
     }
-    h
+    h.finish()
 }
 
 fn fence(domain: &str, problem: &str) -> String {
@@ -264,14 +259,10 @@ fn step_text(text: &str) -> String {
 fn init_atoms(problem: &str) -> Vec<GroundAtom> {
     let a = pddl::parse_problem(problem);
     a.value
-        .init
-        .iter()
-        .filter_map(|f| match f {
-            pddl::ast::InitEntry::Atom(atom) => Some(GroundAtom {
-                name: atom.pred.to_string().to_ascii_lowercase(),
-                args: atom.args.iter().map(|t| t.to_string().to_ascii_lowercase()).collect(),
-            }),
-            _ => None,
+        .init_atoms()
+        .map(|atom| GroundAtom {
+            name: atom.pred.to_string().to_ascii_lowercase(),
+            args: atom.args.iter().map(|t| t.to_string().to_ascii_lowercase()).collect(),
         })
         .collect()
 }

@@ -2,9 +2,12 @@
 //! static atoms evaluated against the initial state, unreachable atoms folded to false,
 //! what remains put in disjunctive normal form (one operator per disjunct), costs evaluated.
 
+use std::ops::ControlFlow;
+
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::GroundError;
+use super::bindings::{for_each_binding, objects_of};
 use super::lifted::{Arg, CostExpr, Formula, Lifted};
 use super::reach::{GAtom, Reachable};
 use crate::task::{CondEffect, FactId, GroundStats, Operator, Task};
@@ -374,43 +377,21 @@ impl Grounder<'_> {
             Formula::Exists(vars, body) | Formula::Forall(vars, body) => {
                 let is_exists = matches!(f, Formula::Exists(..));
                 let domains: Vec<Vec<u32>> =
-                    vars.iter().map(|v| self.objects_of(&types[*v as usize])).collect();
+                    vars.iter().map(|v| objects_of(self.lifted, &types[*v as usize])).collect();
                 let mut out = Vec::new();
-                let mut short = None;
-                let mut counters = vec![0usize; vars.len()];
-                if domains.iter().any(Vec::is_empty) {
-                    return Ok(if is_exists { G::False } else { G::True });
-                }
-                'outer: loop {
-                    for (i, v) in vars.iter().enumerate() {
-                        env[*v as usize] = Some(domains[i][counters[i]]);
-                    }
-                    match (self.ground(body, env, types, record_unreachable)?, is_exists) {
-                        (G::True, true) | (G::False, false) => {
-                            short = Some(if is_exists { G::True } else { G::False });
-                            break 'outer;
+                // A witness (exists) or a counterexample (forall) decides it.
+                let decided = for_each_binding::<GroundError>(vars, &domains, env, |env| {
+                    Ok(match (self.ground(body, env, types, record_unreachable)?, is_exists) {
+                        (G::True, true) | (G::False, false) => ControlFlow::Break(()),
+                        (G::True, false) | (G::False, true) => ControlFlow::Continue(()),
+                        (other, _) => {
+                            out.push(other);
+                            ControlFlow::Continue(())
                         }
-                        (G::True, false) | (G::False, true) => {}
-                        (other, _) => out.push(other),
-                    }
-                    let mut i = 0;
-                    loop {
-                        if i == vars.len() {
-                            break 'outer;
-                        }
-                        counters[i] += 1;
-                        if counters[i] < domains[i].len() {
-                            break;
-                        }
-                        counters[i] = 0;
-                        i += 1;
-                    }
-                }
-                for v in vars {
-                    env[*v as usize] = None;
-                }
-                if let Some(s) = short {
-                    return Ok(s);
+                    })
+                })?;
+                if decided {
+                    return Ok(if is_exists { G::True } else { G::False });
                 }
                 match (out.len(), is_exists) {
                     (0, true) => G::False,
@@ -423,16 +404,6 @@ impl Grounder<'_> {
         })
     }
 
-    fn objects_of(&self, types: &[TypeId]) -> Vec<u32> {
-        let mut objs: Vec<u32> = Vec::new();
-        for t in types {
-            objs.extend(&self.lifted.type_objects[t.0 as usize]);
-        }
-        objs.sort_unstable();
-        objs.dedup();
-        objs
-    }
-
     fn ground_effect(
         &mut self,
         e: &super::lifted::EffectItem,
@@ -443,77 +414,60 @@ impl Grounder<'_> {
         cond: &mut Vec<CondEffect>,
     ) -> Result<(), GroundError> {
         let domains: Vec<Vec<u32>> =
-            e.vars.iter().map(|v| self.objects_of(&types[*v as usize])).collect();
-        if domains.iter().any(Vec::is_empty) {
-            return Ok(());
-        }
-        let mut counters = vec![0usize; e.vars.len()];
-        loop {
-            for (i, v) in e.vars.iter().enumerate() {
-                env[*v as usize] = Some(domains[i][counters[i]]);
-            }
+            e.vars.iter().map(|v| objects_of(self.lifted, &types[*v as usize])).collect();
+        for_each_binding::<GroundError>(&e.vars, &domains, env, |env| {
             let c = self.ground(&e.cond, env, types, false)?;
             let disjuncts = dnf(&c)?;
-            if !disjuncts.is_empty() {
-                let args: Vec<u32> = e.atom.args.iter().map(|a| Self::value(env, *a)).collect();
-                let ga = (e.atom.pred, args);
-                let fact = match self.reach.atoms.get(&ga).and_then(|i| self.fact_of.get(i)) {
-                    Some(&f) => Some(f),
-                    None => match self.extra.get(&ga) {
-                        Some(&f) => Some(f),
-                        None if e.add => {
-                            let id = self.facts.len() as FactId;
-                            self.extra.insert(ga.clone(), id);
-                            self.facts.push(ga);
-                            Some(id)
-                        }
-                        None => None,
-                    },
+            if disjuncts.is_empty() {
+                return Ok(ControlFlow::Continue(()));
+            }
+            let args: Vec<u32> = e.atom.args.iter().map(|a| Self::value(env, *a)).collect();
+            let Some(fact) = self.effect_fact((e.atom.pred, args), e.add) else {
+                return Ok(ControlFlow::Continue(()));
+            };
+            for (cp, cn) in disjuncts {
+                if cp.is_empty() && cn.is_empty() {
+                    if e.add {
+                        add.push(fact)
+                    } else {
+                        del.push(fact)
+                    }
+                    continue;
+                }
+                let slot = match cond.iter().position(|c| c.cond_pos == cp && c.cond_neg == cn) {
+                    Some(i) => i,
+                    None => {
+                        cond.push(CondEffect {
+                            cond_pos: cp,
+                            cond_neg: cn,
+                            add: Vec::new(),
+                            del: Vec::new(),
+                        });
+                        cond.len() - 1
+                    }
                 };
-                if let Some(fact) = fact {
-                    for (cp, cn) in disjuncts {
-                        if cp.is_empty() && cn.is_empty() {
-                            if e.add {
-                                add.push(fact)
-                            } else {
-                                del.push(fact)
-                            }
-                            continue;
-                        }
-                        let slot = match cond
-                            .iter_mut()
-                            .position(|c| c.cond_pos == cp && c.cond_neg == cn)
-                        {
-                            Some(i) => i,
-                            None => {
-                                cond.push(CondEffect {
-                                    cond_pos: cp,
-                                    cond_neg: cn,
-                                    add: Vec::new(),
-                                    del: Vec::new(),
-                                });
-                                cond.len() - 1
-                            }
-                        };
-                        if e.add { cond[slot].add.push(fact) } else { cond[slot].del.push(fact) }
-                    }
-                }
+                if e.add { cond[slot].add.push(fact) } else { cond[slot].del.push(fact) }
             }
-            let mut i = 0;
-            loop {
-                if i == e.vars.len() {
-                    for v in &e.vars {
-                        env[*v as usize] = None;
-                    }
-                    return Ok(());
+            Ok(ControlFlow::Continue(()))
+        })?;
+        Ok(())
+    }
+
+    /// The task fact of an atom an effect adds or deletes: the reached atom's, or a new fact
+    /// for an added atom relaxed reachability did not list; `None` for deleting such an atom.
+    fn effect_fact(&mut self, ga: GAtom, add: bool) -> Option<FactId> {
+        match self.reach.atoms.get(&ga).and_then(|i| self.fact_of.get(i)) {
+            Some(&f) => Some(f),
+            None => match self.extra.get(&ga) {
+                Some(&f) => Some(f),
+                None if add => {
+                    let id = self.facts.len() as FactId;
+                    self.extra.insert(ga.clone(), id);
+                    self.facts.push(ga);
+                    Some(id)
                 }
-                counters[i] += 1;
-                if counters[i] < domains[i].len() {
-                    break;
-                }
-                counters[i] = 0;
-                i += 1;
-            }
+                None => None,
+            },
         }
     }
 

@@ -3,8 +3,10 @@
 //! Lowering ([`lifted`]) numbers objects, types and variables and puts conditions in negation
 //! normal form; relaxed reachability ([`reach`]) finds the action instances and atoms that
 //! can occur at all; instantiation ([`instantiate`]) builds operators from them, evaluating
-//! static atoms and expanding quantifiers.
+//! static atoms and expanding quantifiers. Both enumerate assignments of objects to typed
+//! variables with one loop ([`bindings`]).
 
+mod bindings;
 mod instantiate;
 mod lifted;
 mod reach;

@@ -4,9 +4,12 @@
 //! head: the added atom), evaluated semi-naively to a fixpoint. Negative conditions and
 //! deletes are ignored, so what is found over-approximates what can ever happen.
 
+use std::ops::ControlFlow;
+
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::GroundError;
+use super::bindings::{count, for_each_binding, objects_of};
 use super::lifted::{Arg, Formula, LAtom, Lifted, Var};
 
 /// A ground atom: predicate and object arguments.
@@ -300,58 +303,30 @@ impl Engine<'_> {
         ri: usize,
         binding: &mut [Option<u32>],
     ) -> Result<(), GroundError> {
+        let lifted = self.lifted;
         let rule = &self.rules[ri];
         let action = rule.action;
         let free: Vec<Var> =
             rule.vars.iter().copied().filter(|v| binding[*v as usize].is_none()).collect();
-        let mut domains: Vec<Vec<u32>> = Vec::with_capacity(free.len());
-        let mut total: u64 = 1;
-        for &v in &free {
-            let mut objs: Vec<u32> = Vec::new();
-            for t in &self.lifted.actions[action as usize].var_types[v as usize] {
-                objs.extend(&self.lifted.type_objects[t.0 as usize]);
-            }
-            objs.sort_unstable();
-            objs.dedup();
-            total = total.saturating_mul(objs.len() as u64);
-            domains.push(objs);
-        }
+        let var_types = &lifted.actions[action as usize].var_types;
+        let domains: Vec<Vec<u32>> =
+            free.iter().map(|&v| objects_of(lifted, &var_types[v as usize])).collect();
+        let total = count(&domains);
         if total > MAX_ENUMERATION {
             return Err(GroundError::TooLarge {
                 what: format!(
                     "action `{}` has {} parameters not constrained by any positive precondition, \
                      giving {total} combinations",
-                    self.lifted.action_names[action as usize],
+                    lifted.action_names[action as usize],
                     free.len()
                 ),
             });
         }
-        if total == 0 {
-            return Ok(());
-        }
-        let mut counters = vec![0usize; free.len()];
-        loop {
-            for (i, &v) in free.iter().enumerate() {
-                binding[v as usize] = Some(domains[i][counters[i]]);
-            }
+        for_each_binding::<GroundError>(&free, &domains, binding, |binding| {
             self.fire(ri, binding);
-            // Next combination.
-            let mut i = 0;
-            loop {
-                if i == free.len() {
-                    for &v in &free {
-                        binding[v as usize] = None;
-                    }
-                    return Ok(());
-                }
-                counters[i] += 1;
-                if counters[i] < domains[i].len() {
-                    break;
-                }
-                counters[i] = 0;
-                i += 1;
-            }
-        }
+            Ok(ControlFlow::Continue(()))
+        })?;
+        Ok(())
     }
 
     fn value(binding: &[Option<u32>], a: Arg) -> Option<u32> {

@@ -1,0 +1,346 @@
+//! The engine's side of the page–worker protocol ([`protocol`]): a [`Session`] reads the
+//! page's messages, answers the hello, lists the built-in tasks, and runs the engine
+//! ([`engine::run`]) with progress and events posted as they happen, one cancel token per
+//! run. The JavaScript glue of the dedicated worker (`WorkerSession` in `lib.rs`) only
+//! moves text in and out.
+
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::future::Future;
+use std::pin::Pin;
+
+use engine::{EngineError, Progress, ProviderInputs, ProviderSpec, RunRequest, Source};
+use pipeline::{CancelToken, Config, Method, PddlPair};
+use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSummary, ToWorker};
+
+/// Where the worker's messages go (`postMessage` in the browser, a list in tests). Native
+/// progress sinks are `Send`, so natively the poster is too.
+#[cfg(not(target_arch = "wasm32"))]
+pub type Post = std::sync::Arc<dyn Fn(FromWorker) + Send + Sync>;
+/// Where the worker's messages go (`postMessage` in the browser, a list in tests).
+#[cfg(target_arch = "wasm32")]
+pub type Post = std::rc::Rc<dyn Fn(FromWorker)>;
+
+/// A run to drive to its end (the worker spawns it on the browser's event loop).
+pub type RunFuture = Pin<Box<dyn Future<Output = ()>>>;
+
+/// This build's id: the package version and, when the build sets it, `PDDL_ART_BUILD_ID`
+/// (the app's build script passes a content hash so that page and worker pair exactly).
+pub fn build_id() -> String {
+    match option_env!("PDDL_ART_BUILD_ID") {
+        Some(id) => format!("{}+{id}", env!("CARGO_PKG_VERSION")),
+        None => env!("CARGO_PKG_VERSION").to_owned(),
+    }
+}
+
+/// One page's conversation with the worker.
+pub struct Session {
+    build: String,
+    state: RefCell<State>,
+}
+
+#[derive(Default)]
+struct State {
+    greeted: bool,
+    refused: Option<String>,
+    runs: BTreeMap<u64, CancelToken>,
+}
+
+impl Session {
+    /// A session of the worker built as `build`.
+    pub fn new(build: impl Into<String>) -> std::rc::Rc<Session> {
+        std::rc::Rc::new(Session { build: build.into(), state: RefCell::default() })
+    }
+
+    /// Handles one message: answers go to `post` now; a run is returned as a future that
+    /// posts its progress, events and end as it goes.
+    pub fn handle(self: &std::rc::Rc<Self>, text: &str, post: &Post) -> Option<RunFuture> {
+        let message = match ToWorker::from_json(text) {
+            Ok(message) => message,
+            Err(e) => {
+                post(FromWorker::Unreadable { error: e.to_string() });
+                return None;
+            }
+        };
+        if let Some(reason) = self.state.borrow().refused.clone() {
+            post(FromWorker::Refused { reason });
+            return None;
+        }
+        match message {
+            ToWorker::Hello { protocol, build } => {
+                match protocol::check_hello(protocol, &build, &self.build) {
+                    Ok(()) => {
+                        self.state.borrow_mut().greeted = true;
+                        post(FromWorker::Ready {
+                            protocol: protocol::PROTOCOL_VERSION,
+                            build: self.build.clone(),
+                            engine_version: env!("CARGO_PKG_VERSION").to_owned(),
+                        });
+                    }
+                    Err(mismatch) => {
+                        let reason = mismatch.to_string();
+                        self.state.borrow_mut().refused = Some(reason.clone());
+                        post(FromWorker::Refused { reason });
+                    }
+                }
+                None
+            }
+            _ if !self.state.borrow().greeted => {
+                post(FromWorker::Unreadable {
+                    error: "the first message must be `hello` with the page's build id".into(),
+                });
+                None
+            }
+            ToWorker::ListTasks => {
+                post(tasks());
+                None
+            }
+            ToWorker::Cancel { run } => {
+                if let Some(token) = self.state.borrow().runs.get(&run) {
+                    token.cancel();
+                }
+                None
+            }
+            ToWorker::Start { run, request } => self.start(run, request, post.clone()),
+        }
+    }
+
+    fn start(self: &std::rc::Rc<Self>, run: u64, start: StartRun, post: Post) -> Option<RunFuture> {
+        let request = match run_request(start) {
+            Ok(request) => request,
+            Err((kind, message)) => {
+                post(FromWorker::Failed { run, kind, message });
+                return None;
+            }
+        };
+        let cancel = CancelToken::new();
+        self.state.borrow_mut().runs.insert(run, cancel.clone());
+        let session = self.clone();
+        Some(Box::pin(async move {
+            let sink_post = post.clone();
+            let mut sink = move |progress: Progress<'_>| sink_post(progress_message(run, progress));
+            let result =
+                engine::run(&request, None, ProviderInputs::default(), &mut sink, &cancel).await;
+            session.state.borrow_mut().runs.remove(&run);
+            post(match result {
+                Ok(output) => match serde_json::to_value(&output.record) {
+                    Ok(record) => FromWorker::Finished { run, record },
+                    Err(e) => FromWorker::Failed {
+                        run,
+                        kind: FailureKind::Internal,
+                        message: format!("the run record cannot be written: {e}"),
+                    },
+                },
+                Err(e) => {
+                    FromWorker::Failed { run, kind: failure_kind(&e), message: e.to_string() }
+                }
+            });
+        }))
+    }
+
+    /// The runs in progress.
+    pub fn running(&self) -> Vec<u64> {
+        self.state.borrow().runs.keys().copied().collect()
+    }
+}
+
+/// The built-in tasks, from their scenarios (never their grading).
+fn tasks() -> FromWorker {
+    match sim::builtin_scenarios() {
+        Ok(scenarios) => FromWorker::Tasks {
+            tasks: scenarios
+                .into_iter()
+                .map(|s| TaskSummary {
+                    id: s.spec.id,
+                    name: s.spec.name,
+                    summary: s.spec.description.summary,
+                    difficulty: s.spec.difficulty,
+                })
+                .collect(),
+        },
+        Err(e) => FromWorker::Failed {
+            run: 0,
+            kind: FailureKind::Internal,
+            message: format!("the built-in tasks cannot be read: {e}"),
+        },
+    }
+}
+
+/// The engine's request for the page's: names parsed as the CLI parses them.
+fn run_request(start: StartRun) -> Result<RunRequest, (FailureKind, String)> {
+    let usage = |message: String| (FailureKind::Usage, message);
+    let provider = ProviderSpec::parse(&start.provider, false).map_err(|e| usage(e.to_string()))?;
+    if !provider.is_builtin() {
+        return Err(usage(format!(
+            "the provider `{}` needs the proxy's model connection, which the browser worker does not have yet; use `builtin` or `builtin-mistakes`",
+            start.provider
+        )));
+    }
+    let method = Method::parse(&start.method).ok_or_else(|| {
+        usage(format!("no method `{}` (methods: {})", start.method, method_names()))
+    })?;
+    let source = match start.source {
+        RunSource::Task { id, seed, style, fps } => Source::Task { id, seed, style, fps },
+        RunSource::Files { files } => {
+            Source::Files(files.into_iter().map(|f| (f.path, f.bytes)).collect())
+        }
+        RunSource::Zip { bytes } => Source::Files(
+            demo::archive::unzip(&bytes)
+                .map_err(|e| (FailureKind::Demo, format!("the demo archive: {e}")))?,
+        ),
+    };
+    let rounds = usize::try_from(start.rounds).unwrap_or(usize::MAX);
+    let concurrency = usize::try_from(start.concurrency).unwrap_or(usize::MAX).max(1);
+    Ok(RunRequest {
+        source,
+        provider,
+        config: Config { method, rounds_per_check: rounds, concurrency },
+        seed: start.seed,
+        start_from: start.start_from.map(|d| PddlPair { domain: d.domain, problem: d.problem }),
+    })
+}
+
+fn method_names() -> String {
+    Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
+}
+
+fn progress_message(run: u64, progress: Progress<'_>) -> FromWorker {
+    let progress = match progress {
+        Progress::Event(event) => {
+            return FromWorker::Event {
+                run,
+                event: serde_json::to_value(event).unwrap_or(serde_json::Value::Null),
+            };
+        }
+        Progress::Recording { task, seed } => RunProgress::Recording { task: task.into(), seed },
+        Progress::Rendering { done, total } => RunProgress::Rendering { done, total },
+        Progress::Note(text) => RunProgress::Note { text: text.into() },
+        Progress::Started { provider, method } => {
+            RunProgress::Started { provider: provider.into(), method: method.into() }
+        }
+    };
+    FromWorker::Progress { run, progress }
+}
+
+fn failure_kind(error: &EngineError) -> FailureKind {
+    match error {
+        EngineError::Usage(_) | EngineError::BadInput(_) => FailureKind::Usage,
+        EngineError::Demo(_) | EngineError::Archive(_) => FailureKind::Demo,
+        EngineError::Render(_) => FailureKind::Render,
+        EngineError::Record(_) => FailureKind::Internal,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use super::*;
+
+    fn posts() -> (Post, Arc<Mutex<Vec<FromWorker>>>) {
+        let seen = Arc::new(Mutex::new(Vec::new()));
+        let log = seen.clone();
+        (Arc::new(move |m| log.lock().unwrap().push(m)), seen)
+    }
+
+    fn hello(build: &str) -> String {
+        ToWorker::Hello { protocol: protocol::PROTOCOL_VERSION, build: build.into() }.to_json()
+    }
+
+    #[test]
+    fn a_stale_page_is_refused_and_stays_refused() {
+        let (post, seen) = posts();
+        let session = Session::new("b1");
+        assert!(session.handle(&hello("b0"), &post).is_none());
+        assert!(session.handle(&ToWorker::ListTasks.to_json(), &post).is_none());
+        let seen = seen.lock().unwrap();
+        assert!(
+            matches!(&seen[0], FromWorker::Refused { reason } if reason.contains("build `b0`"))
+        );
+        assert!(matches!(&seen[1], FromWorker::Refused { .. }), "{seen:?}");
+    }
+
+    #[test]
+    fn nothing_is_answered_before_the_hello_and_garbage_is_named() {
+        let (post, seen) = posts();
+        let session = Session::new("b1");
+        session.handle(&ToWorker::ListTasks.to_json(), &post);
+        session.handle("{not json", &post);
+        session.handle(&hello("b1"), &post);
+        session.handle(&ToWorker::ListTasks.to_json(), &post);
+        let seen = seen.lock().unwrap();
+        assert!(matches!(&seen[0], FromWorker::Unreadable { error } if error.contains("hello")));
+        assert!(
+            matches!(&seen[1], FromWorker::Unreadable { error } if error.starts_with("unreadable message"))
+        );
+        assert!(matches!(&seen[2], FromWorker::Ready { build, .. } if build == "b1"));
+        let FromWorker::Tasks { tasks } = &seen[3] else { panic!("{seen:?}") };
+        assert!(tasks.iter().any(|t| t.id == "check-oil"), "{tasks:?}");
+        assert!(tasks.len() >= 6);
+    }
+
+    #[test]
+    fn an_offline_run_posts_its_progress_events_and_record() {
+        let (post, seen) = posts();
+        let session = Session::new("b1");
+        session.handle(&hello("b1"), &post);
+        let start = ToWorker::Start {
+            run: 3,
+            request: StartRun::offline(RunSource::Task {
+                id: "check-oil".into(),
+                seed: 0,
+                style: "human".into(),
+                fps: 5.0,
+            }),
+        };
+        let run = session.handle(&start.to_json(), &post).expect("a run to drive");
+        assert_eq!(session.running(), [3]);
+        pipeline::run::ready::now(run).expect("the offline run never waits");
+        assert!(session.running().is_empty());
+        let seen = seen.lock().unwrap();
+        // The worker renders no frames (the page does): the offline provider needs none.
+        assert!(seen.iter().any(|m| matches!(
+            m,
+            FromWorker::Progress { run: 3, progress: RunProgress::Note { text } }
+                if text == engine::NO_FRAMES_NOTE
+        )));
+        assert!(seen.iter().any(|m| matches!(
+            m,
+            FromWorker::Progress { run: 3, progress: RunProgress::Started { method, .. } }
+                if method == "pddl-art"
+        )));
+        assert!(seen.iter().filter(|m| matches!(m, FromWorker::Event { run: 3, .. })).count() > 5);
+        let Some(FromWorker::Finished { run: 3, record }) = seen.last() else {
+            panic!("{:?}", seen.last())
+        };
+        let plan = record["result"]["plan"].as_array().expect("a plan in the record");
+        assert_eq!(plan.len(), 5, "{plan:?}");
+    }
+
+    #[test]
+    fn bad_requests_fail_with_their_kind_and_message() {
+        let (post, seen) = posts();
+        let session = Session::new("b1");
+        session.handle(&hello("b1"), &post);
+        let mut start = StartRun::offline(RunSource::Zip { bytes: b"not a zip".to_vec() });
+        assert!(
+            session
+                .handle(&ToWorker::Start { run: 1, request: start.clone() }.to_json(), &post)
+                .is_none()
+        );
+        start.method = "nope".into();
+        session.handle(&ToWorker::Start { run: 2, request: start.clone() }.to_json(), &post);
+        start.method = "pddl-art".into();
+        start.provider = "openai/gpt-4o".into();
+        session.handle(&ToWorker::Start { run: 3, request: start }.to_json(), &post);
+        let seen = seen.lock().unwrap();
+        assert!(
+            matches!(&seen[1], FromWorker::Failed { run: 1, kind: FailureKind::Demo, message } if message.starts_with("the demo archive")),
+            "{seen:?}"
+        );
+        assert!(
+            matches!(&seen[2], FromWorker::Failed { run: 2, kind: FailureKind::Usage, message } if message.contains("no method `nope`"))
+        );
+        assert!(matches!(&seen[3], FromWorker::Failed { run: 3, kind: FailureKind::Usage, .. }));
+    }
+}
