@@ -231,7 +231,7 @@ fn failure_kind(error: &EngineError) -> FailureKind {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, not(target_arch = "wasm32")))]
 mod tests {
     use std::sync::{Arc, Mutex};
 
