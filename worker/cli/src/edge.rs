@@ -73,6 +73,19 @@ pub fn provider_inputs(
     Ok((parsed, inputs))
 }
 
+/// Lists a demo's defects (`shown` names the demo: a path, or a task's recording) and
+/// returns the exit code.
+pub fn demo_defects(e: &demo::DemoError, shown: &str) -> u8 {
+    for d in &e.defects {
+        outln!("{shown}/{d}");
+    }
+    if e.more > 0 {
+        outln!("... and {} more", e.more);
+    }
+    outln!("invalid demo: {} in `{shown}`", plural(e.defects.len() + e.more, "defect"));
+    exit::DEMO_INVALID
+}
+
 /// Says what went wrong (`shown` names the demo the run read, if any) and returns the exit
 /// code.
 pub fn engine_error(e: &EngineError, shown: &str) -> u8 {
@@ -85,16 +98,7 @@ pub fn engine_error(e: &EngineError, shown: &str) -> u8 {
             errln!("error: {m}");
             exit::INPUT_ERRORS
         }
-        EngineError::Demo(e) => {
-            for d in &e.defects {
-                outln!("{shown}/{d}");
-            }
-            if e.more > 0 {
-                outln!("... and {} more", e.more);
-            }
-            outln!("invalid demo: {} in `{shown}`", plural(e.defects.len() + e.more, "defect"));
-            exit::DEMO_INVALID
-        }
+        EngineError::Demo(e) => demo_defects(e, shown),
         EngineError::Archive(m) => {
             outln!("invalid demo: {m}");
             exit::DEMO_INVALID

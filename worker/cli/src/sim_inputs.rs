@@ -130,17 +130,7 @@ pub fn demo(path: &Path) -> Result<DemoFile, u8> {
             exit::DEMO_INVALID
         }
     })?;
-    demo::read_demo(&files).map_err(|e| {
-        let shown = path.display();
-        for d in &e.defects {
-            outln!("{shown}/{d}");
-        }
-        if e.more > 0 {
-            outln!("... and {} more", e.more);
-        }
-        outln!("invalid demo: {} in `{shown}`", plural(e.defects.len() + e.more, "defect"));
-        exit::DEMO_INVALID
-    })
+    demo::read_demo(&files).map_err(|e| crate::edge::demo_defects(&e, &path.display().to_string()))
 }
 
 /// Writes a demo's files to a folder, or to a zip when `path` ends in `.zip`.

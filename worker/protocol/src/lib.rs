@@ -119,20 +119,12 @@ mod tests {
     fn messages_round_trip_as_json() {
         let start = ToWorker::Start {
             run: 7,
-            request: StartRun {
-                source: RunSource::Task {
-                    id: "check-oil".into(),
-                    seed: 3,
-                    style: "human".into(),
-                    fps: 5.0,
-                },
-                provider: "builtin".into(),
-                method: "pddl-art".into(),
-                rounds: 1,
-                concurrency: 4,
-                seed: 0,
-                start_from: None,
-            },
+            request: StartRun::offline(RunSource::Task {
+                id: "check-oil".into(),
+                seed: 3,
+                style: "human".into(),
+                fps: 5.0,
+            }),
         };
         let text = start.to_json();
         assert!(text.starts_with(r#"{"start":{"run":7,"request":{"source":{"task":{"#), "{text}");
