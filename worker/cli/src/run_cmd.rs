@@ -221,6 +221,14 @@ pub fn run(args: RunArgs) -> u8 {
         }
         outln!("wrote {}", args.out.display());
     }
+    if let Some(failure) = &record.result.model_failure {
+        errln!("error: {failure}");
+        errln!(
+            "note: no plan was written; {}/run.json keeps the run up to the failure",
+            args.out.display()
+        );
+        return exit::VLM_ERROR;
+    }
     if record.result.plan.is_empty() { exit::UNSOLVABLE_EXHAUSTED } else { exit::OK }
 }
 
@@ -234,17 +242,21 @@ fn write_outputs(
         std::fs::write(&p, text).map_err(|e| format!("cannot write `{}`: {e}", p.display()))
     };
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
-    if let Some(files) = &record.result.files {
-        w("domain.pddl", &files.domain)?;
-        w("problem.pddl", &files.problem)?;
+    // A run the model broke off has no result: only its record (every version so far is
+    // in it) and its demo, and no files or plan that could pass for an answer.
+    if record.result.model_failure.is_none() {
+        if let Some(files) = &record.result.files {
+            w("domain.pddl", &files.domain)?;
+            w("problem.pddl", &files.problem)?;
+        }
+        let plan: String = record.result.plan.iter().map(|s| format!("{s}\n")).collect();
+        let plan = if record.result.plan.is_empty() {
+            plan
+        } else {
+            format!("{plan}; cost = {} (unit cost)\n", record.result.plan.len())
+        };
+        w("plan", &plan)?;
     }
-    let plan: String = record.result.plan.iter().map(|s| format!("{s}\n")).collect();
-    let plan = if record.result.plan.is_empty() {
-        plan
-    } else {
-        format!("{plan}; cost = {} (unit cost)\n", record.result.plan.len())
-    };
-    w("plan", &plan)?;
     w("run.json", &record.to_json())?;
     if let Some(d) = demo {
         let files = demo::write::to_files(&d.demo, &d.annotations).map_err(|e| e.to_string())?;

@@ -215,3 +215,36 @@ fn every_check_runs_on_oil_filter_and_one_that_cannot_run_is_named() {
     assert!(stdout.contains("\nnot run: [Execution] the demo's scene is not a built-in one"));
     assert!(stdout.contains("\nnot run: [CrossValidation] the demo's scene is not a built-in"));
 }
+
+#[test]
+fn a_model_that_cannot_be_reached_exits_40_with_its_error_and_writes_no_plan() {
+    // A port with nothing listening: the model is unreachable.
+    let port = std::net::TcpListener::bind("127.0.0.1:0").unwrap().local_addr().unwrap().port();
+    let base_url = format!("http://127.0.0.1:{port}/v1");
+    let dir = scratch("model-unreachable");
+    let o = run(&[
+        "run",
+        "check-oil",
+        "--provider",
+        "openai/gpt-4o",
+        "--base-url",
+        &base_url,
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(40), "{err}");
+    assert!(
+        err.contains(
+            "error: the model failed in the generate stage: transport error: cannot connect to"
+        ),
+        "{err}"
+    );
+    assert!(!dir.join("plan").exists() && !dir.join("domain.pddl").exists());
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["result"]["model_failure"]["stage"], "generate");
+    // One question, no correction asked of a model that cannot answer.
+    let asked = record["events"].as_array().unwrap().iter().filter(|e| e["event"] == "asked");
+    assert_eq!(asked.count(), 1, "{}", record["events"]);
+}

@@ -39,6 +39,6 @@ pub use question::{FrameRef, Question, TaskText};
 pub use reply::PddlPair;
 pub use run::cancel::CancelToken;
 pub use run::event::Event;
-pub use run::record::{Method, RunRecord};
+pub use run::record::{Method, ModelFailure, RunRecord};
 pub use run::stage::Stage;
 pub use run::{Config, Input, run};

@@ -15,12 +15,14 @@ use crate::checks::feedback::Feedback;
 use crate::checks::symbolic::{Symbolic, SymbolicError};
 use crate::checks::tools::Tools;
 use crate::checks::{feasibility, syntax};
-use crate::providers::{Context, FrameSource, Provider, Reply};
+use crate::providers::{Context, FrameSource, Provider, ProviderError, Reply};
 use crate::question::{FrameRef, Question, TaskText};
 use crate::reply::{PddlPair, extract_pddl};
 use crate::run::cancel::CancelToken;
 use crate::run::event::Event;
-use crate::run::record::{DemoRef, FORMAT, Method, NotRun, RunRecord, RunResult, VERSION};
+use crate::run::record::{
+    DemoRef, FORMAT, Method, ModelFailure, NotRun, RunRecord, RunResult, VERSION,
+};
 use crate::run::stage::Stage;
 use crate::run::version::History;
 
@@ -92,6 +94,10 @@ type AskFor<R> = dyn Fn(&R) -> Option<(Question, Vec<FrameRef>)> + Sync;
 enum Stop {
     Cancelled,
     Reason(String),
+    /// The model failed (unreachable, an error reply, a broken stream): the run stops at
+    /// once, in the stage it was in, and says so; no correction is asked of a model that
+    /// cannot answer.
+    Model(ModelFailure),
 }
 
 struct Runner<'a, 'b> {
@@ -110,6 +116,8 @@ struct Runner<'a, 'b> {
     /// The latest plan's symbolic trajectory, or why it could not be built (`None`: no
     /// plan yet).
     symbolic: Option<Result<Symbolic, SymbolicError>>,
+    /// The stage running now (the last one started).
+    current: Option<Stage>,
 }
 
 /// Runs the pipeline and returns its record.
@@ -133,11 +141,13 @@ pub async fn run(
         plan: Vec::new(),
         execution: None,
         symbolic: None,
+        current: None,
     };
-    let stopped = match r.all().await {
-        Ok(()) => None,
-        Err(Stop::Cancelled) => Some("cancelled".to_string()),
-        Err(Stop::Reason(why)) => Some(why),
+    let (stopped, model_failure) = match r.all().await {
+        Ok(()) => (None, None),
+        Err(Stop::Cancelled) => (Some("cancelled".to_string()), None),
+        Err(Stop::Reason(why)) => (Some(why), None),
+        Err(Stop::Model(failure)) => (Some(failure.to_string()), Some(failure)),
     };
     let demo = input.demo;
     RunRecord {
@@ -159,6 +169,7 @@ pub async fn run(
             version: r.history.latest().map(|v| v.number),
             not_run: NotRun::of(config.method, &r.events, stopped.as_deref()),
             stopped,
+            model_failure,
         },
         events: r.events,
     }
@@ -172,6 +183,9 @@ pub fn at_once(input: &Input<'_>, provider: &dyn Provider, config: &Config) -> O
 
 impl Runner<'_, '_> {
     fn emit(&mut self, e: Event) {
+        if let Event::StageStarted { stage } = &e {
+            self.current = Some(*stage);
+        }
         (self.sink)(&e);
         self.events.push(e);
     }
@@ -247,11 +261,21 @@ impl Runner<'_, '_> {
             join::all(futures).await
         };
         let mut texts = Vec::new();
+        let mut failure = None;
         for (question, reply) in questions.into_iter().zip(replies) {
             texts.push(reply.as_ref().ok().map(|r| r.text.clone()));
+            if let (Err(ProviderError::Model(error)), None) = (&reply, &failure) {
+                failure = Some(error.clone());
+            }
             self.emit(Event::Asked { question, reply });
         }
         self.check_cancel()?;
+        if let Some(error) = failure {
+            let stage = self.current.unwrap_or(Stage::Generate);
+            let failure = ModelFailure { stage, error };
+            self.not_run(stage, failure.to_string());
+            return Err(Stop::Model(failure));
+        }
         Ok(texts)
     }
 

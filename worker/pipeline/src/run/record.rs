@@ -156,6 +156,20 @@ pub struct RunResult {
     /// The checks that did not run and the steps left unchecked (none: every check ran).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub not_run: Vec<NotRun>,
+    /// The model failed and the run stopped there: the stage it was in and the model's
+    /// error. Its files and plan are then not a result (the edge writes no plan).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_failure: Option<ModelFailure>,
+}
+
+/// A model that could not answer (unreachable, an error reply, a broken stream).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, thiserror::Error)]
+#[error("the model failed in the {} stage: {error}", stage.name())]
+pub struct ModelFailure {
+    /// The stage the run was in.
+    pub stage: Stage,
+    /// The model's error, as the transport reported it.
+    pub error: String,
 }
 
 /// A run, recorded.
