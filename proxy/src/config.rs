@@ -395,9 +395,39 @@ fn apply_limits(limits: &mut Limits, file: &FileLimits) -> Result<(), ConfigErro
     Ok(())
 }
 
+/// Reads `--listen`: an address (`127.0.0.1:8080`, `[::1]:8080`) or a host name with a
+/// port (`localhost:8080`), resolved; of a name's addresses a loopback one is preferred
+/// (IPv4 first), so a name that resolves to loopback listens on loopback only.
+pub fn parse_listen(text: &str) -> Result<std::net::SocketAddr, String> {
+    use std::net::ToSocketAddrs;
+    if let Ok(addr) = text.parse() {
+        return Ok(addr);
+    }
+    let addrs: Vec<std::net::SocketAddr> = text
+        .to_socket_addrs()
+        .map_err(|e| format!("`{text}` is not HOST:PORT that resolves ({e})"))?
+        .collect();
+    let loopback = |v4: bool| addrs.iter().find(|a| a.ip().is_loopback() && a.is_ipv4() == v4);
+    loopback(true)
+        .or_else(|| loopback(false))
+        .or_else(|| addrs.first())
+        .copied()
+        .ok_or_else(|| format!("`{text}` resolves to no address"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn listen_takes_addresses_and_names_that_resolve_to_loopback() {
+        assert_eq!(parse_listen("127.0.0.1:0").unwrap().to_string(), "127.0.0.1:0");
+        assert_eq!(parse_listen("[::1]:8080").unwrap().to_string(), "[::1]:8080");
+        let local = parse_listen("localhost:8080").unwrap();
+        assert!(local.ip().is_loopback() && local.port() == 8080, "{local}");
+        assert!(parse_listen("localhost").unwrap_err().contains("HOST:PORT"));
+        assert!(parse_listen("no such host.invalid:1").is_err());
+    }
 
     fn env(pairs: &[(&str, &str)]) -> BTreeMap<String, String> {
         pairs.iter().map(|(k, v)| ((*k).to_owned(), (*v).to_owned())).collect()

@@ -19,7 +19,8 @@ use tracing_subscriber::util::SubscriberInitExt;
 #[command(name = "pddl-art-proxy", version)]
 struct Args {
     /// Address to listen on (port 0 picks a free port; the bound address is printed).
-    #[arg(long, default_value = "127.0.0.1:8080")]
+    /// A host name is resolved: `localhost:8080` listens on loopback.
+    #[arg(long, default_value = "127.0.0.1:8080", value_parser = pddl_art_proxy::config::parse_listen)]
     listen: SocketAddr,
     /// TOML file with more endpoints (`[[endpoint]]` name, base_url, key_env, models) and
     /// `[limits]`.

@@ -27,7 +27,8 @@ impl std::fmt::Display for ReadError {
 
 impl std::error::Error for ReadError {}
 
-/// Reads a UTF-8 text file; invalid UTF-8 is replaced (a diagnostic will point at it).
+/// Reads a UTF-8 text file; bytes that are not UTF-8 become U+FFFD, which the checker
+/// reports at its place (`invalid_character`), so two names cannot silently collide.
 pub fn read(path: &Path) -> Result<InputFile, ReadError> {
     let bytes =
         std::fs::read(path).map_err(|source| ReadError { path: path.to_path_buf(), source })?;

@@ -230,3 +230,25 @@ fn bench_runs_an_instance_list() {
     assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 3);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bytes_that_are_not_utf8_and_control_characters_are_errors_at_their_place() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bad-bytes");
+    std::fs::create_dir_all(&dir).unwrap();
+    // Two names that differ only in a byte that is not UTF-8, and a NUL in a third.
+    let mut text = b"(define (domain d)\n  (:predicates (p\xff) (p\xfe) (q\x00)))\n".to_vec();
+    let bad = dir.join("bad.pddl");
+    std::fs::write(&bad, &text).unwrap();
+    let o = run(&["check", bad.to_str().unwrap()]);
+    assert_eq!(code(&o), 20);
+    let out = stdout(&o);
+    assert!(out.contains("bad.pddl:2:18: error: U+FFFD"), "{out}");
+    assert!(out.contains("bad.pddl:2:23: error: U+FFFD"), "{out}");
+    assert!(out.contains("bad.pddl:2:28: error: control character U+0000 (NUL)"), "{out}");
+    // A byte-order mark at the start is accepted.
+    text = b"\xef\xbb\xbf(define (domain d) (:predicates (p)))\n".to_vec();
+    let marked = dir.join("marked.pddl");
+    std::fs::write(&marked, &text).unwrap();
+    let o = run(&["check", marked.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stdout(&o));
+}

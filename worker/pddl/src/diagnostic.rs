@@ -47,6 +47,9 @@ pub enum DiagnosticKind {
     ExpectedVariable,
     /// A malformed number.
     InvalidNumber,
+    /// A character no PDDL text may hold (a control character, U+FFFD where the file had
+    /// bytes that are not UTF-8, a byte-order mark past the start).
+    InvalidCharacter,
     /// Nesting deeper than the parser accepts.
     TooDeep,
     /// A `(:section` the language does not have.
@@ -119,6 +122,7 @@ impl DiagnosticKind {
             ExpectedName => "expected_name",
             ExpectedVariable => "expected_variable",
             InvalidNumber => "invalid_number",
+            InvalidCharacter => "invalid_character",
             TooDeep => "too_deep",
             UnknownSection => "unknown_section",
             UnknownKeyword => "unknown_keyword",

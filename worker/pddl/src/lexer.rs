@@ -55,7 +55,9 @@ impl<'s> Lexer<'s> {
     pub fn new(text: &'s str) -> Lexer<'s> {
         let bytes = text.as_bytes();
         let bytes = &bytes[..bytes.len().min(u32::MAX as usize)];
-        Lexer { bytes, pos: 0 }
+        // A UTF-8 byte-order mark at the start is not part of the text.
+        let pos = if bytes.starts_with(&[0xef, 0xbb, 0xbf]) { 3 } else { 0 };
+        Lexer { bytes, pos }
     }
 
     /// Appends up to `max` further tokens to `out`; returns how many (0 at the end).

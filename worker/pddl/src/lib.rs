@@ -14,6 +14,7 @@
 //! ```
 
 pub mod ast;
+pub mod characters;
 pub mod check;
 pub mod diagnostic;
 pub mod ground_atom;
@@ -83,7 +84,7 @@ pub fn analyze(input: Input<'_>) -> Analysis {
         Some(p) if p == input.domain => Input { problem: None, ..input },
         _ => input,
     };
-    let mut diagnostics = Vec::new();
+    let mut diagnostics = characters::character_defects(input.domain, FileRole::Domain);
     let mut parsed = parse_pddl(input.domain, FileRole::Domain);
     diagnostics.append(&mut parsed.diagnostics);
     let domain_text_has_problem = parsed.value.problem.is_some();
@@ -98,6 +99,7 @@ pub fn analyze(input: Input<'_>) -> Analysis {
     }
     let (problem, problem_text, in_domain_file) = match input.problem {
         Some(text) => {
+            diagnostics.extend(characters::character_defects(text, FileRole::Problem));
             let mut p = parse_problem(text);
             diagnostics.append(&mut p.diagnostics);
             if domain_text_has_problem {
@@ -129,6 +131,7 @@ pub fn analyze(input: Input<'_>) -> Analysis {
             }
         }
         if let Some(text) = input.plan {
+            diagnostics.extend(characters::character_defects(text, FileRole::Plan));
             let mut pp = parse_plan(text);
             diagnostics.append(&mut pp.diagnostics);
             if problem.is_some() {

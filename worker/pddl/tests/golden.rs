@@ -81,6 +81,7 @@ fn err_cases_fail_as_expected() {
         "expected_name",
         "expected_variable",
         "invalid_number",
+        "invalid_character",
         "too_deep",
         "unknown_section",
         "unknown_keyword",
