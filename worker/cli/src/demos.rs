@@ -31,9 +31,14 @@ enum DemoCommand {
         /// The style's seed: each seed gives a different, reproducible demonstration.
         #[arg(long, value_name = "N", default_value_t = 0)]
         seed: u64,
-        /// Where to write it: a folder, or a zip archive when PATH ends in `.zip`.
+        /// Where to write it: a folder, or a zip archive when PATH ends in `.zip` (checked
+        /// before recording; anything there that is not a demo is not replaced without
+        /// --force).
         #[arg(long, value_name = "PATH")]
         out: PathBuf,
+        /// Replace --out even if it is not a demo.
+        #[arg(long)]
+        force: bool,
         /// Frames per second to render (keyframes and the last state are always rendered).
         #[arg(long, value_name = "F", default_value_t = 5.0)]
         fps: f64,
@@ -57,18 +62,22 @@ enum DemoCommand {
 /// Runs `pddl-art demo ...`.
 pub fn run(args: DemoArgs) -> u8 {
     match args.command {
-        DemoCommand::Record { task, seed, out, fps, style } => {
-            record(&task, seed, &out, fps, &style)
+        DemoCommand::Record { task, seed, out, fps, style, force } => {
+            record(&task, seed, (&out, force), fps, &style)
         }
         DemoCommand::Check { path, json } => check(&path, json),
     }
 }
 
-fn record(task_id: &str, seed: u64, out: &Path, fps: f64, style_name: &str) -> u8 {
+fn record(task_id: &str, seed: u64, (out, force): (&Path, bool), fps: f64, style_name: &str) -> u8 {
     let task = match sim_inputs::task(task_id) {
         Ok(t) => t,
         Err(code) => return code,
     };
+    if let Err(e) = crate::output_dir::check_demo_out(out, force) {
+        errln!("error: {e}");
+        return exit::INPUT_IO;
+    }
     let file = match record_demo(&task, seed, style_name, fps) {
         Ok(d) => d,
         Err(code) => return code,

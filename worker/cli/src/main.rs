@@ -9,6 +9,7 @@ mod evaluation;
 mod exit;
 mod files;
 mod output;
+mod output_dir;
 mod plan;
 mod render_frame;
 mod run_cmd;

@@ -33,9 +33,14 @@ pub struct RunArgs {
     /// Check and correct your own draft instead of generating one.
     #[arg(long, num_args = 2, value_names = ["DOMAIN", "PROBLEM"])]
     start_from: Option<Vec<PathBuf>>,
-    /// Where to write the results (created if needed).
+    /// Where to write the results (created if needed; checked before any work). Files there
+    /// that no earlier pddl-art run wrote are not replaced without --force.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
+    /// Replace `domain.pddl`, `problem.pddl`, `plan`, `run.json` and `demo/` in --out even
+    /// if no earlier pddl-art run wrote them.
+    #[arg(long)]
+    force: bool,
     /// The demo's seed, when SOURCE is a task.
     #[arg(long, value_name = "N", default_value_t = 0)]
     seed: u64,
@@ -127,6 +132,10 @@ pub fn run(args: RunArgs) -> u8 {
     };
     if let Err(e) = engine::check_request(method, &spec, args.start_from.is_some()) {
         return edge::engine_error(&e, &args.source);
+    }
+    if let Err(e) = crate::output_dir::check_run_out(&args.out, args.force) {
+        errln!("error: {e}");
+        return exit::INPUT_IO;
     }
     let (provider, inputs) = match edge::provider_inputs(&args.provider, args.base_url.as_deref()) {
         Ok(x) => x,
@@ -237,10 +246,8 @@ fn write_outputs(
     record: &pipeline::RunRecord,
     demo: Option<&engine::Loaded>,
 ) -> Result<(), String> {
-    let w = |name: &str, text: &str| {
-        let p = dir.join(name);
-        std::fs::write(&p, text).map_err(|e| format!("cannot write `{}`: {e}", p.display()))
-    };
+    let w =
+        |name: &str, text: &str| crate::output_dir::write_atomic(&dir.join(name), text.as_bytes());
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     // A run the model broke off has no result: only its record (every version so far is
     // in it) and its demo, and no files or plan that could pass for an answer.

@@ -133,52 +133,24 @@ pub fn demo(path: &Path) -> Result<DemoFile, u8> {
     demo::read_demo(&files).map_err(|e| crate::edge::demo_defects(&e, &path.display().to_string()))
 }
 
-/// Writes a demo's files to a folder, or to a zip when `path` ends in `.zip`.
+/// Writes a demo's files to a folder, or to a zip when `path` ends in `.zip`, replacing
+/// what is there whole (see [`crate::output_dir`]: the caller has checked the destination).
 pub fn write_demo(path: &Path, files: &Files) -> Result<(), String> {
     let is_zip = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("zip"));
     if is_zip {
         let bytes = demo::archive::zip(files).map_err(|e| e.to_string())?;
-        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent)
-                .map_err(|e| format!("cannot create `{}`: {e}", parent.display()))?;
-        }
-        return std::fs::write(path, bytes)
-            .map_err(|e| format!("cannot write `{}`: {e}", path.display()));
+        return crate::output_dir::write_atomic(path, &bytes);
     }
-    prepare_folder(path)?;
-    for (name, bytes) in files {
-        let p = path.join(name);
-        if let Some(parent) = p.parent() {
-            std::fs::create_dir_all(parent)
-                .map_err(|e| format!("cannot create `{}`: {e}", parent.display()))?;
-        }
-        std::fs::write(&p, bytes).map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;
-    }
-    Ok(())
-}
-
-/// Makes `path` ready to hold a demo: absent or empty, or an earlier demo (whose frames are
-/// removed so that none is left over); anything else is refused rather than overwritten.
-fn prepare_folder(path: &Path) -> Result<(), String> {
-    let Ok(mut entries) = std::fs::read_dir(path) else { return Ok(()) };
-    if entries.next().is_none() {
-        return Ok(());
-    }
-    if !path.join(demo::format::META_FILE).is_file() {
-        return Err(format!(
-            "`{}` is a folder that is neither empty nor a demo: refusing to write into it",
-            path.display()
-        ));
-    }
-    let frames = path.join(demo::format::FRAMES_DIR);
-    if let Ok(old) = std::fs::read_dir(&frames) {
-        for entry in old.flatten() {
-            let p = entry.path();
-            if p.extension().is_some_and(|e| e == "png") {
-                std::fs::remove_file(&p)
-                    .map_err(|e| format!("cannot remove `{}`: {e}", p.display()))?;
+    crate::output_dir::replace_dir(path, |dir| {
+        for (name, bytes) in files {
+            let p = dir.join(name);
+            if let Some(parent) = p.parent() {
+                std::fs::create_dir_all(parent)
+                    .map_err(|e| format!("cannot create `{}`: {e}", parent.display()))?;
             }
+            std::fs::write(&p, bytes)
+                .map_err(|e| format!("cannot write `{}`: {e}", p.display()))?;
         }
-    }
-    Ok(())
+        Ok(())
+    })
 }

@@ -248,3 +248,32 @@ fn a_model_that_cannot_be_reached_exits_40_with_its_error_and_writes_no_plan() {
     let asked = record["events"].as_array().unwrap().iter().filter(|e| e["event"] == "asked");
     assert_eq!(asked.count(), 1, "{}", record["events"]);
 }
+
+#[test]
+fn run_keeps_a_users_files_in_out_unless_forced_and_checks_out_first() {
+    let dir = scratch("run-users-files");
+    std::fs::write(dir.join("domain.pddl"), "my own domain").unwrap();
+    std::fs::write(dir.join("plan"), "my own plan").unwrap();
+    let out = dir.to_str().unwrap();
+    let o = run(&["run", "check-oil", "--out", out]);
+    assert_eq!(o.status.code(), Some(21));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("`domain.pddl`, `plan`, which no earlier pddl-art run wrote"), "{err}");
+    assert!(!err.contains("[Generate]"), "refused before any work: {err}");
+    assert_eq!(std::fs::read_to_string(dir.join("plan")).unwrap(), "my own plan");
+    let o = run(&["run", "check-oil", "--out", out, "--force"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    // Now the folder holds a run: a second run replaces it without --force.
+    let o = run(&["run", "check-oil", "--out", out, "--seed", "1"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.starts_with('.')), "no temporary left: {names:?}");
+    // A file where the folder should be.
+    let file = dir.join("plan");
+    let o = run(&["run", "check-oil", "--out", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(21));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("is not a folder"));
+}

@@ -198,5 +198,17 @@ fn demos_record_check_render_and_match() {
     let o =
         run(&["demo", "record", "check-oil", "--out", &dir.display().to_string(), "--fps", "1"]);
     assert_eq!(code(&o), 21);
-    assert!(String::from_utf8_lossy(&o.stderr).contains("neither empty nor a demo"));
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(err.contains("exists and is not a demo pddl-art wrote: give --force"), "{err}");
+    // Nor over a file that is not a demo zip, unless told to.
+    let zip = write(&dir, "mine.zip", "the user's own file");
+    let o = run(&["demo", "record", "check-oil", "--out", &zip, "--fps", "1"]);
+    assert_eq!(code(&o), 21);
+    assert_eq!(std::fs::read_to_string(&zip).unwrap(), "the user's own file");
+    let o = run(&["demo", "record", "check-oil", "--out", &zip, "--fps", "1", "--force"]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(code(&run(&["demo", "check", &zip])), 0);
+    // A demo zip pddl-art wrote is replaced without --force.
+    let o = run(&["demo", "record", "check-oil", "--out", &zip, "--fps", "1", "--seed", "2"]);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
 }
