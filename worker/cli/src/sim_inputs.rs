@@ -61,60 +61,103 @@ pub fn execute(task_id: &str, plan_path: &Path) -> Result<(Task, Vec<Step>, grad
     Ok((task, steps, run))
 }
 
-/// The largest demo folder or zip read, bytes.
-const MAX_DEMO_BYTES: u64 = 2 << 30;
-
 /// Why a demo's files could not be read.
 pub enum FilesError {
     /// A file or folder could not be read.
     Io(String),
-    /// The zip archive is corrupt or too large.
+    /// The demo is unusable as given (a corrupt or oversized zip, a file that is not a
+    /// regular file, too large, or outside the demo folder): the message says where.
     Archive(String),
 }
 
-/// Reads the files of a demo folder or `.zip`.
+/// Reads the files of a demo folder or `.zip`. Sizes are checked against
+/// `demo::archive::MAX_FILE_BYTES` (one file) and `MAX_UNPACKED_BYTES` (all) before
+/// anything is read, and reads stop at the limit whatever the file grows to; only regular
+/// files are read (no FIFO, device or `/dev/zero` link), and a link must stay inside the
+/// demo folder.
 pub fn demo_files(path: &Path) -> Result<Files, FilesError> {
-    demo_files_io(path).map_err(FilesError::Io)?.map_err(FilesError::Archive)
-}
-
-fn demo_files_io(path: &Path) -> Result<Result<Files, String>, String> {
-    let meta =
-        std::fs::metadata(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-    if meta.is_file() {
-        let bytes =
-            std::fs::read(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
-        return Ok(demo::archive::unzip(&bytes).map_err(|e| format!("`{}`: {e}", path.display())));
+    use demo::archive::MAX_UNPACKED_BYTES;
+    let meta = std::fs::metadata(path)
+        .map_err(|e| FilesError::Io(format!("cannot read `{}`: {e}", path.display())))?;
+    if !meta.is_dir() {
+        let bytes = read_limited(path, &meta, MAX_UNPACKED_BYTES)?;
+        return demo::archive::unzip(&bytes)
+            .map_err(|e| FilesError::Archive(format!("`{}`: {e}", path.display())));
     }
+    let root = std::fs::canonicalize(path)
+        .map_err(|e| FilesError::Io(format!("cannot read `{}`: {e}", path.display())))?;
     let mut files = Files::new();
     let mut total = 0;
     let mut stack = vec![path.to_path_buf()];
     while let Some(dir) = stack.pop() {
-        let entries =
-            std::fs::read_dir(&dir).map_err(|e| format!("cannot read `{}`: {e}", dir.display()))?;
-        for entry in entries {
-            let entry = entry.map_err(|e| format!("cannot read `{}`: {e}", dir.display()))?;
-            let p = entry.path();
-            if p.is_dir() {
+        let io =
+            |e: std::io::Error| FilesError::Io(format!("cannot read `{}`: {e}", dir.display()));
+        for entry in std::fs::read_dir(&dir).map_err(io)? {
+            let p = entry.map_err(io)?.path();
+            // Where the entry really is: a link is followed, and must stay in the folder.
+            let real = std::fs::canonicalize(&p)
+                .map_err(|e| FilesError::Archive(format!("`{}`: {e}", p.display())))?;
+            if !real.starts_with(&root) {
+                return Err(FilesError::Archive(format!(
+                    "`{}` lies outside the demo folder (it leads to `{}`)",
+                    p.display(),
+                    real.display()
+                )));
+            }
+            let meta = std::fs::metadata(&real)
+                .map_err(|e| FilesError::Io(format!("cannot read `{}`: {e}", p.display())))?;
+            if meta.is_dir() {
                 stack.push(p);
                 continue;
             }
             let Ok(rel) = p.strip_prefix(path) else { continue };
             let name: Vec<String> =
                 rel.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect();
-            let bytes =
-                std::fs::read(&p).map_err(|e| format!("cannot read `{}`: {e}", p.display()))?;
+            let bytes = read_limited(&p, &meta, demo::archive::MAX_FILE_BYTES)?;
             total += bytes.len() as u64;
-            if total > MAX_DEMO_BYTES {
-                return Err(format!(
+            if total > MAX_UNPACKED_BYTES {
+                return Err(FilesError::Archive(format!(
                     "`{}` holds more than {} GiB",
                     path.display(),
-                    MAX_DEMO_BYTES >> 30
-                ));
+                    MAX_UNPACKED_BYTES >> 30
+                )));
             }
             files.insert(name.join("/"), bytes);
         }
     }
-    Ok(Ok(files))
+    Ok(files)
+}
+
+/// Reads a regular file of at most `limit` bytes (checked before reading, and the read
+/// stops at the limit if the file grows meanwhile).
+fn read_limited(path: &Path, meta: &std::fs::Metadata, limit: u64) -> Result<Vec<u8>, FilesError> {
+    use std::io::Read;
+    if !meta.is_file() {
+        return Err(FilesError::Archive(format!(
+            "`{}` is not a regular file (a device, FIFO or socket): a demo holds files only",
+            path.display()
+        )));
+    }
+    let too_large = || {
+        FilesError::Archive(format!(
+            "`{}` is larger than {} MiB, the most a demo's file may hold",
+            path.display(),
+            limit >> 20
+        ))
+    };
+    if meta.len() > limit {
+        return Err(too_large());
+    }
+    let file = std::fs::File::open(path)
+        .map_err(|e| FilesError::Io(format!("cannot read `{}`: {e}", path.display())))?;
+    let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| FilesError::Io(format!("cannot read `{}`: {e}", path.display())))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_large());
+    }
+    Ok(bytes)
 }
 
 /// Reads and validates a demo (with its annotations, apart), or prints every defect (file and

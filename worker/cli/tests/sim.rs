@@ -212,3 +212,29 @@ fn demos_record_check_render_and_match() {
     let o = run(&["demo", "record", "check-oil", "--out", &zip, "--fps", "1", "--seed", "2"]);
     assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[cfg(unix)]
+#[test]
+fn demo_files_that_are_not_files_or_lie_outside_are_refused_with_exit_52() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hostile-demo");
+    let _ = std::fs::remove_dir_all(&dir);
+    let demo = dir.join("demo");
+    let o =
+        run(&["demo", "record", "check-oil", "--out", &demo.display().to_string(), "--fps", "1"]);
+    assert_eq!(code(&o), 0);
+    let trajectory = demo.join("trajectory.jsonl");
+    std::fs::remove_file(&trajectory).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", &trajectory).unwrap();
+    let o = run(&["demo", "check", &demo.display().to_string()]);
+    assert_eq!(code(&o), 52);
+    assert!(
+        stdout(&o).contains("lies outside the demo folder (it leads to `/dev/zero`)"),
+        "{}",
+        stdout(&o)
+    );
+    std::fs::remove_file(&trajectory).unwrap();
+    assert!(Command::new("mkfifo").arg(&trajectory).status().unwrap().success());
+    let o = run(&["demo", "check", &demo.display().to_string()]);
+    assert_eq!(code(&o), 52);
+    assert!(stdout(&o).contains("is not a regular file"), "{}", stdout(&o));
+}

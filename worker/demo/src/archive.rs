@@ -8,8 +8,10 @@ use zip::{CompressionMethod, ZipArchive, ZipWriter};
 
 use crate::files::{Files, strip_common_root};
 
-/// The most one archive may unpack to, bytes.
-pub const MAX_UNPACKED_BYTES: u64 = 4 << 30;
+/// The most a demo may hold in all (a folder's files, or what an archive unpacks to), bytes.
+pub const MAX_UNPACKED_BYTES: u64 = 2 << 30;
+/// The most one file of a demo may hold, bytes (a 4K PNG frame is about 25 MB).
+pub const MAX_FILE_BYTES: u64 = 64 << 20;
 /// The most entries one archive may hold.
 pub const MAX_ENTRIES: usize = 200_000;
 
@@ -80,18 +82,34 @@ pub fn unzip(bytes: &[u8]) -> Result<Files, ArchiveError> {
             });
         };
         let safe = safe.to_string_lossy().replace('\\', "/");
-        let budget = MAX_UNPACKED_BYTES - total;
-        let mut out = Vec::new();
-        let read = (&mut entry)
-            .take(budget + 1)
-            .read_to_end(&mut out)
-            .map_err(|e| ArchiveError::Entry { name: name.clone(), message: e.to_string() })?;
-        total += read as u64;
-        if total > MAX_UNPACKED_BYTES {
+        // The declared size is checked before anything is inflated, and inflation stops at
+        // it: an entry that inflates beyond what it declares is refused, not buffered.
+        let declared = entry.size();
+        if declared > MAX_FILE_BYTES {
+            return Err(ArchiveError::Entry {
+                name,
+                message: format!(
+                    "declares {declared} bytes (a demo's file may hold at most {MAX_FILE_BYTES})"
+                ),
+            });
+        }
+        if total + declared > MAX_UNPACKED_BYTES {
             return Err(ArchiveError::TooLarge(format!(
                 "it unpacks to more than {MAX_UNPACKED_BYTES} bytes"
             )));
         }
+        let mut out = Vec::with_capacity(usize::try_from(declared).unwrap_or(0));
+        let read = (&mut entry)
+            .take(declared + 1)
+            .read_to_end(&mut out)
+            .map_err(|e| ArchiveError::Entry { name: name.clone(), message: e.to_string() })?;
+        if read as u64 > declared {
+            return Err(ArchiveError::Entry {
+                name,
+                message: format!("inflates beyond the {declared} bytes it declares"),
+            });
+        }
+        total += read as u64;
         files.insert(safe, out);
     }
     Ok(strip_common_root(files))
@@ -100,6 +118,23 @@ pub fn unzip(bytes: &[u8]) -> Result<Files, ArchiveError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn an_entry_larger_than_a_demo_file_may_be_is_refused_before_it_is_inflated() {
+        let files: Files =
+            [("trajectory.jsonl".to_string(), vec![b' '; (MAX_FILE_BYTES + 1) as usize])].into();
+        let zipped = zip(&files).unwrap();
+        match unzip(&zipped) {
+            Err(ArchiveError::Entry { name, message }) => {
+                assert_eq!(name, "trajectory.jsonl");
+                assert!(
+                    message.starts_with(&format!("declares {} bytes", MAX_FILE_BYTES + 1)),
+                    "{message}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn files_survive_a_round_trip() {
