@@ -171,6 +171,41 @@ async fn a_slow_upstream_times_out_without_a_retry() {
 }
 
 #[tokio::test]
+async fn each_timeout_means_what_it_says() {
+    // Whole request 1.6 s, first byte 1.2 s, idle 0.5 s: an upstream that answers a plain
+    // call after 0.8 s is within the whole-request limit (the idle one is for streams).
+    let upstream = FakeUpstream::start(vec![
+        Reply::Slow { delay: Duration::from_millis(800), then: Box::new(anthropic_ok()) },
+        Reply::Slow {
+            delay: Duration::from_millis(800),
+            then: Box::new(Reply::Sse {
+                pieces: vec![
+                    format!(
+                        "data: {}\n\n",
+                        json!({"model": "m", "choices": [{"index": 0, "delta": {"content": "late"}, "finish_reason": "stop"}]})
+                    ),
+                    "data: [DONE]\n\n".into(),
+                ],
+                delay: Duration::ZERO,
+            }),
+        },
+    ])
+    .await;
+    let mut config = config_for(&upstream);
+    config.limits.request_timeout = Duration::from_millis(1600);
+    config.limits.first_byte_timeout = Duration::from_millis(1200);
+    config.limits.stream_idle_timeout = Duration::from_millis(500);
+    let state = state(config);
+    let answer = chat(&state, simple("anthropic/claude-test", false)).await;
+    assert_eq!(answer.status, 200, "{:?}", answer.json());
+    // A stream whose headers come after 0.8 s: within the first-byte limit, though longer
+    // than the idle one.
+    let answer = chat(&state, simple("openai/gpt-test", true)).await;
+    assert_eq!(answer.status, 200);
+    assert!(answer.body.contains("late") && answer.body.contains("[DONE]"), "{}", answer.body);
+}
+
+#[tokio::test]
 async fn a_stalled_stream_ends_with_an_error_event() {
     let upstream = FakeUpstream::start(vec![Reply::Sse {
         pieces: vec![

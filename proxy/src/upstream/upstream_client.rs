@@ -45,11 +45,14 @@ pub struct UpstreamClient {
 }
 
 impl UpstreamClient {
-    /// A client with the connect timeout and idle-read timeout of `limits`.
+    /// A client with the connect timeout of `limits`. Each other timeout is its own clock:
+    /// the whole-request one bounds a plain call (set per request), the first-byte one a
+    /// stream's headers (around `send`), and the idle one the silence between a stream's
+    /// pieces (the relay's). None is a client-wide read timeout, which would bound every
+    /// wait, headers included, by the shortest of them.
     pub fn new(limits: &Limits) -> Result<UpstreamClient, reqwest::Error> {
         let http = reqwest::Client::builder()
             .connect_timeout(limits.connect_timeout)
-            .read_timeout(limits.stream_idle_timeout)
             .redirect(reqwest::redirect::Policy::none())
             .pool_idle_timeout(Duration::from_secs(60))
             .user_agent(concat!("pddl-art-proxy/", env!("CARGO_PKG_VERSION")))
