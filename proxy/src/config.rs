@@ -78,6 +78,10 @@ pub struct Limits {
     pub rate_per_sec: f64,
     /// Upstream calls in flight at once, over all clients (503 above).
     pub max_concurrent: usize,
+    /// Client connections open at once (one over it is closed at once).
+    pub max_connections: usize,
+    /// Time a client has to send a request's headers.
+    pub header_read_timeout: Duration,
     /// Time to open a connection to an upstream.
     pub connect_timeout: Duration,
     /// Time for a whole non-streaming upstream call.
@@ -101,6 +105,8 @@ impl Default for Limits {
             rate_burst: 60,
             rate_per_sec: 10.0,
             max_concurrent: 128,
+            max_connections: 512,
+            header_read_timeout: Duration::from_secs(10),
             connect_timeout: Duration::from_secs(10),
             request_timeout: Duration::from_secs(300),
             first_byte_timeout: Duration::from_secs(120),
@@ -189,6 +195,8 @@ struct FileLimits {
     rate_burst: Option<u32>,
     rate_per_sec: Option<f64>,
     max_concurrent: Option<usize>,
+    max_connections: Option<usize>,
+    header_read_timeout_secs: Option<f64>,
     connect_timeout_secs: Option<f64>,
     request_timeout_secs: Option<f64>,
     first_byte_timeout_secs: Option<f64>,
@@ -369,6 +377,17 @@ fn apply_limits(limits: &mut Limits, file: &FileLimits) -> Result<(), ConfigErro
             return Err(ConfigError::BadLimit("max_concurrent must be at least 1"));
         }
         limits.max_concurrent = v;
+    }
+    if let Some(v) = file.max_connections {
+        if v == 0 {
+            return Err(ConfigError::BadLimit("max_connections must be at least 1"));
+        }
+        limits.max_connections = v;
+    }
+    if let Some(d) =
+        secs(file.header_read_timeout_secs, "header_read_timeout_secs must be positive")?
+    {
+        limits.header_read_timeout = d;
     }
     if let Some(d) = secs(file.connect_timeout_secs, "connect_timeout_secs must be positive")? {
         limits.connect_timeout = d;

@@ -19,6 +19,7 @@ pub mod proxy_error;
 pub mod redactor;
 pub mod routes;
 pub mod secret;
+pub mod serve;
 pub mod upstream;
 pub mod wire;
 

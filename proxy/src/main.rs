@@ -83,10 +83,10 @@ async fn main() -> anyhow::Result<()> {
     writeln!(stdout, "pddl-art-proxy listening on http://{addr}")?;
     stdout.flush()?;
 
-    axum::serve(listener, app(state).into_make_service_with_connect_info::<SocketAddr>())
-        .with_graceful_shutdown(async {
-            let _ = tokio::signal::ctrl_c().await;
-        })
-        .await?;
+    let limits = state.config().limits.clone();
+    pddl_art_proxy::serve::serve(listener, app(state), &limits, async {
+        let _ = tokio::signal::ctrl_c().await;
+    })
+    .await?;
     Ok(())
 }

@@ -190,3 +190,46 @@ async fn serves_the_app_folder_given_with_app_dir() {
     assert!(stderr.contains("/nonexistent/pddl-art-app"), "{stderr}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[tokio::test(flavor = "multi_thread")]
+async fn slow_clients_are_cut_off_and_connections_are_capped() {
+    use std::io::{Read, Write};
+    use std::time::{Duration, Instant};
+    let dir = std::env::temp_dir().join(format!("pddl-art-proxy-slow-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("proxy.toml");
+    std::fs::write(&path, "[limits]\nheader_read_timeout_secs = 1\nmax_connections = 3\n").unwrap();
+    let (child, url) =
+        start(proxy(&["--listen", "127.0.0.1:0", "--config", path.to_str().unwrap()], &[])).await;
+    let addr = url.trim_start_matches("http://").to_owned();
+    let closed_within = |mut socket: std::net::TcpStream, limit: Duration| {
+        socket.set_read_timeout(Some(limit)).unwrap();
+        let started = Instant::now();
+        let mut buf = [0u8; 64];
+        // A closed connection reads 0 bytes (or a reset); a held one times out.
+        let closed = !matches!(socket.read(&mut buf), Err(e) if e.kind() == std::io::ErrorKind::WouldBlock || e.kind() == std::io::ErrorKind::TimedOut);
+        (closed, started.elapsed())
+    };
+    let addr2 = addr.clone();
+    tokio::task::spawn_blocking(move || {
+        // Headers sent one byte at a time, slower than the limit allows.
+        let mut slow = std::net::TcpStream::connect(&addr2).unwrap();
+        slow.write_all(b"GET /healthz HTTP/1.1\r\nHo").unwrap();
+        let (closed, after) = closed_within(slow, Duration::from_secs(5));
+        assert!(closed && after < Duration::from_secs(3), "held for {after:?}");
+        // Three silent connections fill the cap; a fourth is closed at once.
+        let held: Vec<_> = (0..3).map(|_| std::net::TcpStream::connect(&addr2).unwrap()).collect();
+        std::thread::sleep(Duration::from_millis(200));
+        let fourth = std::net::TcpStream::connect(&addr2).unwrap();
+        let (closed, after) = closed_within(fourth, Duration::from_millis(800));
+        assert!(closed && after < Duration::from_millis(800), "the fourth was held {after:?}");
+        drop(held);
+    })
+    .await
+    .unwrap();
+    // Once they are gone, the proxy answers again.
+    std::thread::sleep(Duration::from_millis(1500));
+    let health = reqwest::get(format!("{url}/healthz")).await.unwrap();
+    assert_eq!(health.status(), 200);
+    stop(child);
+}
