@@ -232,6 +232,7 @@ fn failure_kind(error: &EngineError) -> FailureKind {
 }
 
 #[cfg(all(test, not(target_arch = "wasm32")))]
+#[allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 mod tests {
     use std::sync::{Arc, Mutex};
 

@@ -1,0 +1,495 @@
+//! What the page shows of a run, read from the worker's messages: the stages of Algorithm 1
+//! with their state and details, and the final files. Plain data, no browser: tested natively.
+
+use serde_json::Value;
+
+/// Where a stage stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StageState {
+    /// Not reached yet.
+    Pending,
+    /// Started, not finished.
+    Running,
+    /// Its check passed first time.
+    Passed,
+    /// Its check passed after a correction.
+    Corrected,
+    /// Its check failed (or could not run).
+    Failed,
+    /// The run ended (cancelled, or failed elsewhere) while it ran.
+    Stopped,
+}
+
+impl StageState {
+    /// The word shown (and the CSS class).
+    pub fn word(self) -> &'static str {
+        match self {
+            StageState::Pending => "pending",
+            StageState::Running => "running",
+            StageState::Passed => "passed",
+            StageState::Corrected => "corrected",
+            StageState::Failed => "failed",
+            StageState::Stopped => "stopped",
+        }
+    }
+}
+
+/// One stage in the list.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageRow {
+    /// The stage's id in the events (`cross_validation`).
+    pub id: String,
+    /// Where it stands.
+    pub state: StageState,
+    /// Whether a correction was asked for in it.
+    pub corrected: bool,
+    /// What happened, a line each.
+    pub details: Vec<Detail>,
+}
+
+/// One thing that happened in a stage: a line, and text shown as it is (diagnostics, a
+/// diff), if any.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Detail {
+    /// The line.
+    pub line: String,
+    /// Preformatted text under it.
+    pub block: Option<String>,
+}
+
+impl From<String> for Detail {
+    fn from(line: String) -> Detail {
+        Detail { line, block: None }
+    }
+}
+
+impl From<&str> for Detail {
+    fn from(line: &str) -> Detail {
+        Detail { line: line.to_owned(), block: None }
+    }
+}
+
+impl StageRow {
+    fn new(id: &str) -> StageRow {
+        StageRow {
+            id: id.to_owned(),
+            state: StageState::Pending,
+            corrected: false,
+            details: vec![],
+        }
+    }
+
+    /// The stage's name in words.
+    pub fn label(&self) -> String {
+        stage_label(&self.id)
+    }
+}
+
+/// The stages a method is known to run, in order (NL2PLAN's appear as they come).
+pub fn expected_stages(method: &str) -> &'static [&'static str] {
+    const STAGE1: [&str; 3] = ["generate", "syntax", "feasibility"];
+    const ALL: [&str; 7] = [
+        "generate",
+        "syntax",
+        "feasibility",
+        "initial_state",
+        "plan_semantics",
+        "execution",
+        "cross_validation",
+    ];
+    match method {
+        "pddl-art" => &ALL,
+        "stage1" => &STAGE1,
+        "zero-shot" => &STAGE1[..1],
+        _ => &[],
+    }
+}
+
+/// A stage id in words.
+pub fn stage_label(id: &str) -> String {
+    match id {
+        "generate" => "Generate".into(),
+        "syntax" => "Syntax check".into(),
+        "feasibility" => "Planning feasibility".into(),
+        "initial_state" => "Initial state".into(),
+        "plan_semantics" => "Plan vs task".into(),
+        "execution" => "Execution".into(),
+        "cross_validation" => "Predicate cross-validation".into(),
+        "nl2plan_types" => "NL2PLAN: types".into(),
+        "nl2plan_hierarchy" => "NL2PLAN: hierarchy".into(),
+        "nl2plan_actions" => "NL2PLAN: actions".into(),
+        "nl2plan_action" => "NL2PLAN: action construction".into(),
+        "nl2plan_task" => "NL2PLAN: task".into(),
+        other => other.replace('_', " "),
+    }
+}
+
+/// A run as the page shows it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunView {
+    /// The stages, in the order they run.
+    pub stages: Vec<StageRow>,
+    /// The stage started last (details of stage-less events go to it).
+    current: Option<usize>,
+    /// Corrections asked for.
+    pub corrections: usize,
+    /// The latest version's number.
+    pub version: Option<u64>,
+}
+
+fn text(v: &Value) -> &str {
+    v.as_str().unwrap_or_default()
+}
+
+impl RunView {
+    /// A run of `method` before its first event.
+    pub fn new(method: &str) -> RunView {
+        RunView {
+            stages: expected_stages(method).iter().map(|s| StageRow::new(s)).collect(),
+            ..RunView::default()
+        }
+    }
+
+    fn row(&mut self, id: &str) -> usize {
+        match self.stages.iter().position(|s| s.id == id) {
+            Some(i) => i,
+            None => {
+                self.stages.push(StageRow::new(id));
+                self.stages.len() - 1
+            }
+        }
+    }
+
+    fn note(&mut self, stage: Option<&str>, line: impl Into<Detail>) {
+        let i = match stage {
+            Some(id) => self.row(id),
+            None => match self.current {
+                Some(i) => i,
+                None => self.row("generate"),
+            },
+        };
+        self.stages[i].details.push(line.into());
+    }
+
+    /// Reads one pipeline event (the run record's JSON form); an event it does not know is
+    /// ignored, never an error.
+    pub fn apply(&mut self, event: &Value) {
+        let stage = event.get("stage").and_then(Value::as_str);
+        match text(&event["event"]) {
+            "stage_started" => {
+                let i = self.row(stage.unwrap_or("unknown"));
+                self.stages[i].state = StageState::Running;
+                self.current = Some(i);
+            }
+            "stage_finished" => {
+                let i = self.row(stage.unwrap_or("unknown"));
+                let row = &mut self.stages[i];
+                let passed = event["passed"].as_bool().unwrap_or(false);
+                row.state = match (passed, row.corrected) {
+                    (true, false) => StageState::Passed,
+                    (true, true) => StageState::Corrected,
+                    (false, _) => StageState::Failed,
+                };
+                if event["not_run"].as_bool().unwrap_or(false) {
+                    row.details.push("not run".into());
+                }
+                let note = text(&event["note"]);
+                if !note.is_empty() {
+                    row.details.push(note.into());
+                }
+            }
+            "correction" => {
+                let check = text(&event["check"]).to_owned();
+                let i = self.row(&check);
+                self.stages[i].corrected = true;
+                self.corrections += 1;
+                let round = event["round"].as_u64().unwrap_or(1);
+                self.stages[i].details.push(format!("correction asked (round {round})").into());
+            }
+            "version" => {
+                let v = &event["version"];
+                let number = v["number"].as_u64().unwrap_or(0);
+                self.version = Some(number);
+                let changed = v["diff"].as_array().map_or(0, Vec::len);
+                let line = match v["corrects"].as_str() {
+                    Some(check) => format!(
+                        "version {number}: corrects the {} ({changed} changed line{})",
+                        stage_label(check).to_lowercase(),
+                        if changed == 1 { "" } else { "s" }
+                    ),
+                    None => format!("version {number} drafted"),
+                };
+                let diff: String = v["diff"]
+                    .as_array()
+                    .map(|lines| {
+                        lines
+                            .iter()
+                            .map(|d| {
+                                format!(
+                                    "{} {}:{} {}\n",
+                                    text(&d["op"]),
+                                    text(&d["file"]),
+                                    d["line"].as_u64().unwrap_or(0),
+                                    text(&d["text"]).trim()
+                                )
+                            })
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let check = v["corrects"].as_str().map(str::to_owned);
+                let block = (!diff.is_empty()).then(|| diff.trim_end().to_owned());
+                self.note(check.as_deref(), Detail { line, block });
+            }
+            "syntax" => {
+                let report = &event["report"];
+                let diagnostics = report["diagnostics"].as_array().cloned().unwrap_or_default();
+                let count = |severity: &str| {
+                    diagnostics.iter().filter(|d| d["severity"] == severity).count()
+                };
+                let (errors, warnings) = (count("error"), count("warning"));
+                let version = event["version"].as_u64().unwrap_or(0);
+                let line = format!(
+                    "version {version}: {errors} error{}, {warnings} warning{}",
+                    if errors == 1 { "" } else { "s" },
+                    if warnings == 1 { "" } else { "s" }
+                );
+                let rendered = text(&report["rendered"]).trim_end();
+                let block = (!rendered.is_empty()).then(|| rendered.to_owned());
+                self.note(Some("syntax"), Detail { line, block });
+            }
+            "planner" => {
+                let report = &event["report"];
+                let version = event["version"].as_u64().unwrap_or(0);
+                let line = if report["ok"].as_bool().unwrap_or(false) {
+                    let steps = report["plan"].as_array().map_or(0, Vec::len);
+                    format!("version {version}: a plan of {steps} steps")
+                } else {
+                    let status = text(&report["report"]["status"]);
+                    let reason = text(&report["report"]["reason"]);
+                    format!("version {version}: {status}: {reason}")
+                };
+                self.note(Some("feasibility"), line);
+            }
+            "verdict" => {
+                let mismatches: Vec<&str> = event["mismatches"]
+                    .as_array()
+                    .map(|m| m.iter().map(text).collect())
+                    .unwrap_or_default();
+                let verdict = if mismatches.is_empty() {
+                    "agrees".to_owned()
+                } else {
+                    format!("disagrees: {}", mismatches.join("; "))
+                };
+                if let Some(step) = event["step"].as_u64() {
+                    // The step's segment line, if it came first, takes the verdict.
+                    let i = self.row(stage.unwrap_or("cross_validation"));
+                    let prefix = format!("step {step} (");
+                    match self.stages[i].details.iter_mut().find(|d| d.line.starts_with(&prefix)) {
+                        Some(detail) => {
+                            detail.line.push_str("; predicates: ");
+                            detail.line.push_str(&verdict);
+                        }
+                        None => {
+                            self.stages[i].details.push(format!("step {step}: {verdict}").into())
+                        }
+                    }
+                } else {
+                    let version = event["version"].as_u64().unwrap_or(0);
+                    self.note(stage, format!("version {version}: {verdict}"));
+                }
+            }
+            "executed" => {
+                let report = &event["report"];
+                let done = report["steps"].as_array().map_or(0, Vec::len);
+                let total = event["plan"].as_array().map_or(0, Vec::len);
+                let mut line = format!(
+                    "version {}: {done} of {total} steps executed",
+                    event["version"].as_u64().unwrap_or(0)
+                );
+                if let Some(failure) = report.get("failure").filter(|f| !f.is_null()) {
+                    line.push_str(": ");
+                    line.push_str(&match failure.as_str() {
+                        Some(s) => s.to_owned(),
+                        None => failure.to_string(),
+                    });
+                }
+                self.note(Some("execution"), line);
+            }
+            "segment" => {
+                let segment = &event["segment"];
+                let t = |i: usize| segment["demo_t_s"][i].as_f64().unwrap_or(0.0);
+                let line = format!(
+                    "step {} ({}): matched the demo at {:.1}–{:.1} s",
+                    event["step"].as_u64().unwrap_or(0),
+                    text(&segment["step"]).trim_matches(|c| c == '(' || c == ')'),
+                    t(0),
+                    t(1)
+                );
+                self.note(Some("cross_validation"), line);
+            }
+            "unmatched" => {
+                let line = format!(
+                    "step {}: no demonstrated motion resembles it (not cross-validated)",
+                    event["step"].as_u64().unwrap_or(0)
+                );
+                self.note(Some("cross_validation"), line);
+            }
+            "not_checked" => {
+                let line = format!(
+                    "step {} not checked: {}",
+                    event["step"].as_u64().unwrap_or(0),
+                    text(&event["reason"])
+                );
+                self.note(stage, line);
+            }
+            "unusable_reply" => {
+                self.note(None, format!("unusable reply: {}", text(&event["reason"])));
+            }
+            "asked" => {
+                if let Some(error) = event["reply"].get("Err") {
+                    let error = error.as_str().map_or_else(|| error.to_string(), str::to_owned);
+                    self.note(None, format!("the provider failed: {error}"));
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// Marks what was still running as stopped (the run ended without finishing it).
+    pub fn stop(&mut self) {
+        for row in &mut self.stages {
+            if row.state == StageState::Running {
+                row.state = StageState::Stopped;
+            }
+        }
+    }
+}
+
+/// The final files of a finished run, from its record's `result`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RunResult {
+    /// domain.pddl.
+    pub domain: String,
+    /// problem.pddl.
+    pub problem: String,
+    /// The plan, a step a line.
+    pub plan: Vec<String>,
+    /// What the run did not check (stages, steps), in words.
+    pub not_run: Vec<String>,
+}
+
+impl RunResult {
+    /// Reads a run record's result (missing parts are empty).
+    pub fn from_record(record: &Value) -> RunResult {
+        let result = &record["result"];
+        let plan = result["plan"]
+            .as_array()
+            .map(|p| p.iter().map(|s| text(s).to_owned()).collect())
+            .unwrap_or_default();
+        let not_run = result["not_run"]
+            .as_array()
+            .map(|n| {
+                n.iter().map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_owned)).collect()
+            })
+            .unwrap_or_default();
+        RunResult {
+            domain: text(&result["files"]["domain"]).to_owned(),
+            problem: text(&result["files"]["problem"]).to_owned(),
+            plan,
+            not_run,
+        }
+    }
+
+    /// The plan file's text.
+    pub fn plan_text(&self) -> String {
+        self.plan.iter().map(|s| format!("{s}\n")).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::json;
+
+    use super::*;
+
+    #[test]
+    fn stages_go_from_pending_to_corrected_with_their_details() {
+        let mut run = RunView::new("pddl-art");
+        assert_eq!(run.stages.len(), 7);
+        assert!(run.stages.iter().all(|s| s.state == StageState::Pending));
+        for event in [
+            json!({"event": "stage_started", "stage": "generate"}),
+            json!({"event": "version", "version": {"number": 0, "corrects": null, "diff": []}}),
+            json!({"event": "stage_finished", "stage": "generate", "passed": true}),
+            json!({"event": "stage_started", "stage": "syntax"}),
+            json!({"event": "syntax", "version": 0, "report": {"ok": false, "diagnostics": [{"severity": "error"}], "rendered": "domain.pddl:28:8: error: undeclared predicate"}}),
+            json!({"event": "correction", "check": "syntax", "round": 1}),
+            json!({"event": "version", "version": {"number": 1, "corrects": "syntax", "diff": [{"file": "domain", "op": "+", "line": 28, "text": "  (hand_empty)"}, {"op": "-"}]}}),
+            json!({"event": "stage_finished", "stage": "syntax", "passed": true}),
+            json!({"event": "stage_started", "stage": "feasibility"}),
+            json!({"event": "something_new", "stage": "feasibility"}),
+        ] {
+            run.apply(&event);
+        }
+        let words: Vec<_> = run.stages.iter().map(|s| s.state.word()).collect();
+        assert_eq!(words[..4], ["passed", "corrected", "running", "pending"]);
+        assert_eq!(run.corrections, 1);
+        let lines = |i: usize| -> Vec<String> {
+            run.stages[i].details.iter().map(|d| d.line.clone()).collect()
+        };
+        assert_eq!(lines(0), ["version 0 drafted"]);
+        assert_eq!(
+            lines(1),
+            [
+                "version 0: 1 error, 0 warnings",
+                "correction asked (round 1)",
+                "version 1: corrects the syntax check (2 changed lines)",
+            ]
+        );
+        assert_eq!(
+            run.stages[1].details[0].block.as_deref(),
+            Some("domain.pddl:28:8: error: undeclared predicate")
+        );
+        assert_eq!(
+            run.stages[1].details[2].block.as_deref(),
+            Some("+ domain:28 (hand_empty)\n- :0")
+        );
+        run.stop();
+        assert_eq!(run.stages[2].state, StageState::Stopped);
+    }
+
+    #[test]
+    fn garbage_events_are_ignored_and_unknown_stages_appended() {
+        let mut run = RunView::new("nl2plan");
+        run.apply(&json!(null));
+        run.apply(&json!({"event": 3}));
+        run.apply(&json!({"event": "stage_started", "stage": "nl2plan_types"}));
+        run.apply(&json!({"event": "verdict"}));
+        assert_eq!(run.stages.len(), 1);
+        assert_eq!(run.stages[0].label(), "NL2PLAN: types");
+        assert_eq!(run.stages[0].details, [Detail::from("version 0: agrees")]);
+    }
+
+    #[test]
+    fn a_step_verdict_joins_its_segment_line() {
+        let mut run = RunView::new("pddl-art");
+        run.apply(&json!({"event": "segment", "step": 1, "segment": {"step": "(grasp cap)", "demo_t_s": [1.0, 2.25]}}));
+        run.apply(&json!({"event": "verdict", "stage": "cross_validation", "version": 0, "step": 1, "mismatches": []}));
+        run.apply(&json!({"event": "verdict", "stage": "cross_validation", "version": 0, "step": 2, "mismatches": ["(holding cap) is false"]}));
+        let details = &run.stages[6].details;
+        assert_eq!(
+            details[0].line,
+            "step 1 (grasp cap): matched the demo at 1.0–2.2 s; predicates: agrees"
+        );
+        assert_eq!(details[1].line, "step 2: disagrees: (holding cap) is false");
+    }
+
+    #[test]
+    fn the_result_is_read_from_the_record() {
+        let record = json!({"result": {"files": {"domain": "(define (domain d))", "problem": "p"}, "plan": ["(a)", "(b x)"], "version": 0}});
+        let result = RunResult::from_record(&record);
+        assert_eq!(result.domain, "(define (domain d))");
+        assert_eq!(result.plan_text(), "(a)\n(b x)\n");
+        assert_eq!(RunResult::from_record(&json!("x")), RunResult::default());
+    }
+}

@@ -1,0 +1,247 @@
+// The browser app end to end: the proxy serves dist/ (app/build.sh's output), headless
+// Chromium (Debian's, through playwright-core) opens it at 1280x800, and every test fails on
+// any console error or page error.
+//
+//   node --test e2e/           (e2e/run.sh builds first)
+//   E2E_SCREENSHOTS=/tmp/shots node --test e2e/   also saves screenshots there
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn } from 'node:child_process';
+import { mkdtemp, mkdir, rm } from 'node:fs/promises';
+import { existsSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+const proxyBin = process.env.PDDL_ART_PROXY ?? path.join(root, 'target/release/pddl-art-proxy');
+const dist = process.env.PDDL_ART_DIST ?? path.join(root, 'dist');
+const shots = process.env.E2E_SCREENSHOTS;
+const PDDL_ART_STAGES = [
+  'generate',
+  'syntax',
+  'feasibility',
+  'initial_state',
+  'plan_semantics',
+  'execution',
+  'cross_validation',
+];
+
+let proxy;
+let base;
+let profile;
+let context;
+
+function startProxy() {
+  return new Promise((resolve, reject) => {
+    const child = spawn(proxyBin, ['--listen', '127.0.0.1:0', '--app-dir', dist], {
+      stdio: ['ignore', 'pipe', 'pipe'],
+    });
+    let out = '';
+    let err = '';
+    const timer = setTimeout(() => reject(new Error(`the proxy did not start:\n${out}\n${err}`)), 15000);
+    child.stdout.on('data', (chunk) => {
+      out += chunk;
+      const m = out.match(/listening on (http:\/\/127\.0\.0\.1:\d+)/);
+      if (m) {
+        clearTimeout(timer);
+        resolve({ child, url: m[1] });
+      }
+    });
+    child.stderr.on('data', (chunk) => {
+      err += chunk;
+    });
+    child.on('exit', (code) => {
+      clearTimeout(timer);
+      reject(new Error(`the proxy exited (${code}):\n${out}\n${err}`));
+    });
+  });
+}
+
+before(async () => {
+  assert.ok(existsSync(path.join(dist, 'index.html')), 'dist/ is missing: run app/build.sh');
+  assert.ok(existsSync(proxyBin), `${proxyBin} is missing: cargo build --release -p pddl-art-proxy`);
+  ({ child: proxy, url: base } = await startProxy());
+  profile = await mkdtemp(path.join(tmpdir(), 'pddl-art-e2e-'));
+  context = await chromium.launchPersistentContext(profile, {
+    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
+    headless: true,
+    viewport: { width: 1280, height: 800 },
+    args: [
+      '--no-sandbox',
+      '--disable-gpu',
+      '--disable-quic',
+      '--no-first-run',
+      '--disable-background-networking',
+      '--disable-component-update',
+      '--disable-sync',
+    ],
+  });
+  if (shots) await mkdir(shots, { recursive: true });
+});
+
+after(async () => {
+  await context?.close();
+  proxy?.kill();
+  if (profile) await rm(profile, { recursive: true, force: true });
+});
+
+/** A fresh page whose console errors and page errors are collected. */
+async function openApp() {
+  const page = await context.newPage();
+  const problems = [];
+  page.on('console', (msg) => {
+    if (msg.type() === 'error') problems.push(`console error: ${msg.text()}`);
+  });
+  page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
+  page.on('worker', (worker) => {
+    worker.on('console', (msg) => {
+      if (msg.type() === 'error') problems.push(`worker console error: ${msg.text()}`);
+    });
+  });
+  await page.goto(base, { waitUntil: 'domcontentloaded' });
+  return { page, problems };
+}
+
+async function shot(page, name) {
+  if (shots) await page.screenshot({ path: path.join(shots, `${name}.png`), fullPage: true });
+}
+
+/** Waits for the worker's Ready and the task list, then fills the inputs. */
+async function choose(page, { task, seed, provider, method }) {
+  await page.locator('#start:enabled').waitFor({ timeout: 20000 });
+  await page.locator(`#task option[value="${task}"]`).waitFor({ state: 'attached' });
+  await page.selectOption('#task', task);
+  await page.fill('#seed', String(seed));
+  await page.selectOption('#provider', provider);
+  await page.selectOption('#method', method);
+}
+
+async function runToTheEnd(page) {
+  await page.click('#start');
+  await page.locator('#plan').waitFor({ timeout: 90000 });
+}
+
+async function stageStates(page) {
+  return page.$$eval('li[data-stage]', (items) =>
+    Object.fromEntries(items.map((li) => [li.dataset.stage, li.dataset.state])),
+  );
+}
+
+test('offline PDDL-ART run on check-oil shows every stage, the final PDDL and a 5-step plan', async () => {
+  const started = Date.now();
+  const { page, problems } = await openApp();
+  await shot(page, '1-loading');
+  await page.getByRole('heading', { name: 'Inputs' }).waitFor({ timeout: 20000 });
+  await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'pddl-art' });
+  await shot(page, '2-inputs');
+  await runToTheEnd(page);
+  await shot(page, '3-finished');
+
+  const states = await stageStates(page);
+  assert.deepEqual(Object.keys(states), PDDL_ART_STAGES);
+  for (const stage of PDDL_ART_STAGES) {
+    assert.equal(states[stage], 'passed', `${stage}: ${states[stage]}`);
+  }
+  const plan = (await page.textContent('#plan')).trim().split('\n');
+  assert.equal(plan.length, 5, plan.join('\n'));
+  assert.equal(plan[0], '(move_to dipstick)');
+  assert.match(await page.textContent('#domain'), /^\(define \(domain check-oil\)/);
+  assert.match(await page.textContent('#problem-pddl'), /^\(define \(problem /);
+  const links = await page.$$eval('.downloads a', (as) => as.map((a) => [a.download, a.href]));
+  assert.deepEqual(links.map(([name]) => name), ['domain.pddl', 'problem.pddl', 'plan', 'run.json']);
+  for (const [, href] of links) assert.match(href, /^blob:/);
+  const download = page.waitForEvent('download');
+  await page.click('.downloads a[download="plan"]');
+  const file = await (await download).path();
+  const { readFile } = await import('node:fs/promises');
+  assert.equal((await readFile(file, 'utf8')).trim().split('\n').length, 5);
+
+  await page.setViewportSize({ width: 390, height: 844 });
+  await shot(page, '6-finished-narrow');
+  await page.setViewportSize({ width: 1280, height: 800 });
+
+  assert.deepEqual(problems, []);
+  const marks = await page.evaluate(() =>
+    performance.getEntriesByType('mark').map((m) => [m.name, Math.round(m.startTime)]),
+  );
+  console.log(`check-oil in the page: ${Date.now() - started} ms; marks ${JSON.stringify(marks)}`);
+  await page.close();
+});
+
+test('a simulated-mistakes run (oil-cap, seed 0) shows a correction and still ends with a plan', async () => {
+  const { page, problems } = await openApp();
+  await choose(page, { task: 'oil-cap', seed: 0, provider: 'builtin-mistakes', method: 'pddl-art' });
+  await runToTheEnd(page);
+  await shot(page, '4-mistakes-finished');
+  const states = await stageStates(page);
+  const corrected = Object.entries(states).filter(([, s]) => s === 'corrected');
+  assert.ok(corrected.length >= 1, JSON.stringify(states));
+  const [stage] = corrected[0];
+  const details = await page.textContent(`li[data-stage="${stage}"] .details`);
+  assert.match(details, /correction asked/);
+  assert.match(details, /version 1: corrects/);
+  assert.match(await page.textContent('.run-status'), /Finished \([1-9]\d* corrections?\)/);
+  assert.ok((await page.textContent('#plan')).trim().length > 0);
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('a method the provider declines (NL2PLAN offline) is a readable error, not a crash', async () => {
+  const { page, problems } = await openApp();
+  await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'nl2plan' });
+  await page.click('#start');
+  const alert = page.locator('#problem');
+  await alert.waitFor({ timeout: 30000 });
+  await shot(page, '5-declined');
+  assert.match(await alert.textContent(), /\S+: \S+/);
+  await page.locator('#start:enabled').waitFor();
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
+test('cancel mid-run returns to idle, and the next run works', async () => {
+  const { page, problems } = await openApp();
+  await choose(page, { task: 'cooking-prep-2', seed: 0, provider: 'builtin', method: 'pddl-art' });
+  await page.click('#start');
+  await page.locator('#cancel:enabled').waitFor();
+  await page.locator('li[data-state="running"]').first().waitFor({ timeout: 30000 });
+  const cancelled = Date.now();
+  await page.click('#cancel');
+  const alert = page.locator('#problem');
+  await alert.waitFor({ timeout: 10000 });
+  assert.match(await alert.textContent(), /^Cancelled: /);
+  await page.locator('#start:enabled').waitFor({ timeout: 20000 });
+  const idle = Date.now() - cancelled;
+  await shot(page, '7-cancelled');
+  assert.equal(await page.locator('#plan').count(), 0);
+  await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'pddl-art' });
+  await runToTheEnd(page);
+  assert.equal((await page.textContent('#plan')).trim().split('\n').length, 5);
+  assert.deepEqual(problems, []);
+  console.log(`cancel to idle (Start enabled again): ${idle} ms`);
+  await page.close();
+});
+
+test('a worker of another build is refused with the reason shown', async () => {
+  const page = await context.newPage();
+  const problems = [];
+  page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
+  // A stale worker: answers the hello as a worker of another build does.
+  const stale = `onmessage = () => postMessage(JSON.stringify({ refused: { reason:
+    'the page is build \`new\` and the worker build \`old\` (a cached worker?): reload the page' } }));`;
+  const route = (r) => r.fulfill({ contentType: 'text/javascript', body: stale });
+  await context.route('**/worker.js', route);
+  try {
+    await page.goto(base, { waitUntil: 'domcontentloaded' });
+    const alert = page.getByRole('alert');
+    await alert.waitFor({ timeout: 20000 });
+    assert.match(await alert.textContent(), /The engine cannot start.*a cached worker\?\): reload the page/s);
+    await shot(page, '8-refused');
+  } finally {
+    await context.unroute('**/worker.js', route);
+  }
+  assert.deepEqual(problems, []);
+  await page.close();
+});

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Builds the app (app/build.sh) and the proxy, installs the e2e's npm dependencies if they
+# are missing, and runs the browser tests (headless Debian Chromium at /usr/bin/chromium,
+# or $CHROMIUM). Extra arguments go to `node --test` (e.g. --test-name-pattern=mistakes).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
+
+app/build.sh
+cargo build --release -p pddl-art-proxy
+
+cd e2e
+if [[ ! -d node_modules/playwright-core ]]; then
+  if [[ -f package-lock.json ]]; then
+    npm ci --no-audit --no-fund
+  else
+    npm install --no-audit --no-fund
+  fi
+fi
+node --test --test-concurrency=1 "$@" ./*.test.mjs
