@@ -190,6 +190,10 @@ pub fn run(args: RunArgs) -> u8 {
     };
     let (events, shown) = (args.events, args.source.clone());
     let mut sink = move |p: Progress<'_>| match p {
+        // Without frames there is no demo worth writing: the CLI says so where it writes.
+        Progress::Note(n) if n == engine::NO_FRAMES_NOTE => {
+            errln!("note: {n}; the demo is not written to the output folder")
+        }
         Progress::Note(n) => errln!("note: {n}"),
         Progress::Started { provider, method } => {
             errln!("pddl-art run: {shown} with {provider} ({method})")

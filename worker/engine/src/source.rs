@@ -40,7 +40,7 @@ pub struct Loaded {
 }
 
 /// What a run without a renderer says when its provider needs no images.
-pub const NO_FRAMES_NOTE: &str = "running without frames (this provider does not look at images); the demo is not written to the output folder";
+pub const NO_FRAMES_NOTE: &str = "running without frames (this provider does not look at images)";
 
 /// Loads `source`: a task is recorded (frames rendered by `renderer`; without one, with
 /// placeholder frames when `images_needed` is false, else an error), demo files are read
