@@ -51,8 +51,24 @@ pub fn run(args: PlanArgs) -> u8 {
         );
     }
     let parse_secs = start.elapsed().as_secs_f64();
-    let task = match planner::ground(&analysis.domain, problem) {
+    // One deadline for grounding and search: the limit counts from the start.
+    let deadline = args.time_limit.map(|s| start + std::time::Duration::from_secs_f64(s.max(0.0)));
+    let mut control = || match deadline {
+        Some(t) if Instant::now() >= t => Some(LimitKind::Time),
+        _ => None,
+    };
+    let memory = Some(args.memory_limit_mib << 20);
+    let task = match planner::ground_with(&analysis.domain, problem, &mut control, memory) {
         Ok(t) => t,
+        Err(planner::GroundError::Limit(kind)) => {
+            errln!("error: the {kind:?} limit was reached while grounding (no search was started)");
+            return match kind {
+                LimitKind::Time => exit::LIMIT_TIME,
+                LimitKind::Memory => exit::LIMIT_MEMORY,
+                LimitKind::Nodes => exit::LIMIT_NODES,
+                LimitKind::Cancelled => exit::LIMIT_CANCELLED,
+            };
+        }
         Err(e) => {
             let diag = e.to_diagnostic(&d.text, &p.text);
             errln!("{}", pddl::render(&diag, &sources(&d, Some(&p), None)));
@@ -63,11 +79,6 @@ pub fn run(args: PlanArgs) -> u8 {
         }
     };
     let ground_secs = start.elapsed().as_secs_f64() - parse_secs;
-    let deadline = args.time_limit.map(|s| start + std::time::Duration::from_secs_f64(s.max(0.0)));
-    let mut control = || match deadline {
-        Some(t) if Instant::now() >= t => Some(LimitKind::Time),
-        _ => None,
-    };
     let budget = Budget {
         max_expansions: args.max_expansions,
         max_memory_bytes: Some(args.memory_limit_mib << 20),

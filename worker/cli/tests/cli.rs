@@ -252,3 +252,36 @@ fn bytes_that_are_not_utf8_and_control_characters_are_errors_at_their_place() {
     let o = run(&["check", marked.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stdout(&o));
 }
+
+/// A three-parameter action over 3,000 objects: 2.7e10 bindings reach, far beyond memory.
+fn exploding_task(dir: &std::path::Path) -> (String, String) {
+    let domain = "(define (domain boom) (:predicates (p ?x) (q ?x ?y ?z))\n  (:action a :parameters (?x ?y ?z) :precondition (and (p ?x) (p ?y) (p ?z)) :effect (q ?x ?y ?z)))\n";
+    let objects: Vec<String> = (0..3000).map(|k| format!("o{k}")).collect();
+    let init: Vec<String> = objects.iter().map(|o| format!("(p {o})")).collect();
+    let problem = format!(
+        "(define (problem boom) (:domain boom) (:objects {}) (:init {}) (:goal (q o1 o2 o3)))\n",
+        objects.join(" "),
+        init.join(" ")
+    );
+    std::fs::create_dir_all(dir).unwrap();
+    let (d, p) = (dir.join("domain.pddl"), dir.join("problem.pddl"));
+    std::fs::write(&d, domain).unwrap();
+    std::fs::write(&p, problem).unwrap();
+    (d.display().to_string(), p.display().to_string())
+}
+
+#[test]
+fn limits_hold_while_grounding() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("exploding");
+    let (d, p) = exploding_task(&dir);
+    let started = std::time::Instant::now();
+    let o = run(&["plan", &d, &p, "--time-limit", "1"]);
+    let took = started.elapsed();
+    assert_eq!(code(&o), 30, "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(took < std::time::Duration::from_secs(4), "exit after {took:?}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("limit was reached while grounding"));
+    let o = run(&["plan", &d, &p, "--memory-limit", "64"]);
+    assert_eq!(code(&o), 31, "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("more than the memory limit of 64 MiB"), "{err}");
+}

@@ -8,7 +8,7 @@ pub mod report;
 pub mod resolve;
 pub mod task;
 
-pub use ground::{GroundError, ground};
+pub use ground::{GroundError, ground, ground_with};
 pub use resolve::{ResolveError, resolve_plan};
 pub use task::Task;
 pub mod heuristics;

@@ -37,7 +37,9 @@ pub enum GroundError {
         /// The cost expression in the domain.
         span: Span,
     },
-    /// Grounding would be too large.
+    /// The caller's limit (time, cancellation) stopped grounding.
+    Limit(crate::search::LimitKind),
+    /// Grounding would be too large (for its own bounds, or the caller's memory limit).
     TooLarge {
         /// What blew up.
         what: String,
@@ -61,6 +63,7 @@ impl std::fmt::Display for GroundError {
             }
             GroundError::InvalidCost { message, .. } => write!(f, "invalid action cost: {message}"),
             GroundError::TooLarge { what } => write!(f, "the task is too large to ground: {what}"),
+            GroundError::Limit(kind) => write!(f, "grounding stopped: {kind:?} limit"),
             GroundError::Unresolved { what, .. } => {
                 write!(f, "{what} cannot be resolved (check the input first)")
             }
@@ -87,12 +90,72 @@ impl GroundError {
 
 /// Grounds a task. The domain and problem should have been checked without errors.
 pub fn ground(domain: &Domain, problem: &Problem) -> Result<Task, GroundError> {
+    ground_with(domain, problem, &mut crate::search::Unlimited, None)
+}
+
+/// Grounds a task within the caller's limits: `control` is consulted every few thousand
+/// facts and bindings (a time limit or a cancel ends grounding with
+/// [`GroundError::Limit`]), and when `max_memory_bytes` is given, grounding stops as soon
+/// as its estimate of its own tables passes it, with the estimate in the message
+/// ([`GroundError::TooLarge`]).
+pub fn ground_with(
+    domain: &Domain,
+    problem: &Problem,
+    control: &mut dyn crate::search::Control,
+    max_memory_bytes: Option<u64>,
+) -> Result<Task, GroundError> {
     let lifted = lifted::lower(domain, problem)?;
-    let reach = reach::reachable(&lifted)?;
+    let reach = {
+        let mut guard = GroundGuard { control, ticks: 0, max_memory_bytes };
+        reach::reachable(&lifted, &mut guard)?
+    };
     let mut task = instantiate::instantiate(&lifted, &reach)?;
     relevance::prune_irrelevant(&mut task);
     sort_operators(&mut task);
     Ok(task)
+}
+
+/// The caller's limits during grounding.
+pub(crate) struct GroundGuard<'a> {
+    control: &'a mut dyn crate::search::Control,
+    ticks: u64,
+    max_memory_bytes: Option<u64>,
+}
+
+/// Bytes a reachable fact or action instance costs in grounding's tables, roughly (the
+/// atom, its hash-map entries, its per-argument index entries).
+const BYTES_PER_ITEM: u64 = 160;
+/// How many steps between two consultations of the caller's control.
+const TICKS_PER_CHECK: u64 = 4096;
+
+impl GroundGuard<'_> {
+    /// Counts one step; every [`TICKS_PER_CHECK`] steps, consults the limits.
+    pub(crate) fn tick(&mut self, facts: usize, instances: usize) -> Result<(), GroundError> {
+        self.ticks += 1;
+        if self.ticks.is_multiple_of(TICKS_PER_CHECK) {
+            self.check(facts, instances)
+        } else {
+            Ok(())
+        }
+    }
+
+    /// Consults the limits now.
+    pub(crate) fn check(&mut self, facts: usize, instances: usize) -> Result<(), GroundError> {
+        if let Some(kind) = self.control.check() {
+            return Err(GroundError::Limit(kind));
+        }
+        let estimate = (facts as u64 + instances as u64) * BYTES_PER_ITEM;
+        match self.max_memory_bytes {
+            Some(max) if estimate > max => Err(GroundError::TooLarge {
+                what: format!(
+                    "after {facts} reachable facts and {instances} action instances its tables take about {} MiB, more than the memory limit of {} MiB, and reachability is not done",
+                    estimate >> 20,
+                    max >> 20
+                ),
+            }),
+            _ => Ok(()),
+        }
+    }
 }
 
 /// Orders operators by name, as Fast Downward's translator outputs them (a canonical order

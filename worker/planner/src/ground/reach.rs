@@ -8,9 +8,9 @@ use std::ops::ControlFlow;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
-use super::GroundError;
 use super::bindings::{count, for_each_binding, objects_of};
 use super::lifted::{Arg, Formula, LAtom, Lifted, Var};
+use super::{GroundError, GroundGuard};
 
 /// A ground atom: predicate and object arguments.
 pub(crate) type GAtom = (u32, Vec<u32>);
@@ -50,6 +50,8 @@ const MAX_ENUMERATION: u64 = 20_000_000;
 
 struct Engine<'a> {
     lifted: &'a Lifted,
+    /// The caller's limits, consulted as facts and instances are found.
+    guard: &'a mut GroundGuard<'a>,
     rules: Vec<Rule>,
     facts: Vec<GAtom>,
     index: FxHashMap<GAtom, u32>,
@@ -65,7 +67,10 @@ struct Engine<'a> {
     direct_effects: Vec<Vec<LAtom>>,
 }
 
-pub(crate) fn reachable(lifted: &Lifted) -> Result<Reachable, GroundError> {
+pub(crate) fn reachable<'a>(
+    lifted: &'a Lifted,
+    guard: &'a mut GroundGuard<'a>,
+) -> Result<Reachable, GroundError> {
     let n_real = lifted.preds.len() as u32;
     let mut rules = Vec::new();
     let mut applicable_pred = vec![None; lifted.actions.len()];
@@ -117,6 +122,7 @@ pub(crate) fn reachable(lifted: &Lifted) -> Result<Reachable, GroundError> {
     }
     let mut eng = Engine {
         lifted,
+        guard,
         rules,
         facts: Vec::new(),
         index: FxHashMap::default(),
@@ -158,6 +164,7 @@ pub(crate) fn reachable(lifted: &Lifted) -> Result<Reachable, GroundError> {
             done[bi as usize] = true;
             eng.join(ri as usize, &mut done, &mut binding, fid)?;
         }
+        eng.check()?;
     }
     let n_real_preds = eng.n_real_preds;
     let atoms = eng
@@ -184,6 +191,11 @@ fn collect_positive(f: &Formula, body: &mut Vec<LAtom>, eqs: &mut Vec<(Arg, Arg,
 }
 
 impl Engine<'_> {
+    /// Asks the guard now (between facts of the fixpoint).
+    fn check(&mut self) -> Result<(), GroundError> {
+        self.guard.check(self.facts.len(), self.instances.len())
+    }
+
     fn n_vars(&self, ri: usize) -> usize {
         self.lifted.actions[self.rules[ri].action as usize].var_types.len()
     }
@@ -285,6 +297,7 @@ impl Engine<'_> {
             if fid > limit {
                 break;
             }
+            self.guard.tick(self.facts.len(), self.instances.len())?;
             let saved = binding.to_vec();
             let args = self.facts[fid as usize].1.clone();
             if self.unify(ri, &atom, &args, binding) {
@@ -324,6 +337,7 @@ impl Engine<'_> {
         }
         for_each_binding::<GroundError>(&free, &domains, binding, |binding| {
             self.fire(ri, binding);
+            self.guard.tick(self.facts.len(), self.instances.len())?;
             Ok(ControlFlow::Continue(()))
         })?;
         Ok(())
