@@ -173,6 +173,10 @@ impl RunView {
 
     /// Reads one pipeline event (the run record's JSON form); an event it does not know is
     /// ignored, never an error.
+    ///
+    /// Longer than our usual bound: one short, independent arm per event kind of the run
+    /// record, so that the page's reading of the record is one list to compare with
+    /// `pipeline::Event` (splitting it by arm is the next step when it grows).
     pub fn apply(&mut self, event: &Value) {
         let stage = event.get("stage").and_then(Value::as_str);
         match text(&event["event"]) {
