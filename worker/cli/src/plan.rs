@@ -61,6 +61,14 @@ pub fn run(args: PlanArgs) -> u8 {
     let task = match planner::ground_with(&analysis.domain, problem, &mut control, memory) {
         Ok(t) => t,
         Err(planner::GroundError::Limit(kind)) => {
+            if args.json {
+                // The report's shape, as a limit in the search gives it, with no task.
+                let report = serde_json::json!({
+                    "status": "limit", "reason": kind, "phase": "grounding",
+                    "plan": null, "length": null, "cost": null, "optimal": args.optimal,
+                });
+                outln!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+            }
             errln!("error: the {kind:?} limit was reached while grounding (no search was started)");
             return match kind {
                 LimitKind::Time => exit::LIMIT_TIME,
