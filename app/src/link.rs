@@ -69,7 +69,7 @@ impl Link {
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
         let link = Link { worker, _on_message: on_message, _on_error: on_error };
-        link.send(&ToWorker::Hello { protocol: protocol::PROTOCOL_VERSION, build: build_id() });
+        link.send(&ToWorker::hello(&build_id()));
         Ok(link)
     }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use engine::{Progress, ProviderSpec, Renderer, RunRequest, Source};
-use pipeline::{CancelToken, Config, Event, Method, PddlPair};
+use pipeline::{CancelToken, Config, Event, PddlPair};
 
 use crate::edge;
 use crate::exit;
@@ -117,10 +117,9 @@ fn progress(e: &Event) {
 
 /// Runs `pddl-art run`.
 pub fn run(args: RunArgs) -> u8 {
-    let Some(method) = Method::parse(&args.method) else {
-        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
-        errln!("error: no method `{}` (methods: {})", args.method, names.join(", "));
-        return exit::USAGE;
+    let method = match engine::parse_method(&args.method) {
+        Ok(method) => method,
+        Err(e) => return edge::engine_error(&e, &args.source),
     };
     let config = Config { method, rounds_per_check: args.rounds, concurrency: args.concurrency };
     let spec = match ProviderSpec::parse(&args.provider, args.base_url.is_some()) {

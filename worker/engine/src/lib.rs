@@ -26,5 +26,5 @@ pub use frames::{Frames, Renderer};
 pub use progress::{Progress, ProgressSink};
 pub use provider_spec::{ProviderSpec, SpecError};
 pub use providers::{Prepared, ProviderInputs, prepare_provider, scripted_fixtures};
-pub use run::{RunOutput, RunRequest, check_request, run};
+pub use run::{RunOutput, RunRequest, check_request, parse_method, run};
 pub use source::{Loaded, NO_FRAMES_NOTE, Source, load, record_task};

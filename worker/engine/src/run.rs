@@ -35,6 +35,15 @@ pub struct RunOutput {
     pub loaded: Loaded,
 }
 
+/// The method `name` names (as `--method` and the page's picker give it), or a usage error
+/// listing the methods.
+pub fn parse_method(name: &str) -> Result<Method, EngineError> {
+    Method::parse(name).ok_or_else(|| {
+        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        EngineError::Usage(format!("no method `{name}` (methods: {})", names.join(", ")))
+    })
+}
+
 /// Checks, before any work is done, that `method` can run with `provider` (and with the
 /// user's own draft, if `start_from`).
 pub fn check_request(

@@ -72,6 +72,11 @@ fn decode<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, DecodeError> 
 }
 
 impl ToWorker {
+    /// The page's first message: this protocol's version and the page's build id.
+    pub fn hello(build: &str) -> ToWorker {
+        ToWorker::Hello { protocol: PROTOCOL_VERSION, build: build.to_owned() }
+    }
+
     /// The message as JSON text.
     pub fn to_json(&self) -> String {
         // Serialising these types cannot fail: every key is a string and no value is a

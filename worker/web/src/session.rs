@@ -10,7 +10,7 @@ use std::future::Future;
 use std::pin::Pin;
 
 use engine::{EngineError, Progress, ProviderInputs, ProviderSpec, RunRequest, Source};
-use pipeline::{CancelToken, Config, Method, PddlPair};
+use pipeline::{CancelToken, Config, PddlPair};
 use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSummary, ToWorker};
 
 /// Where the worker's messages go (`postMessage` in the browser, a list in tests). Native
@@ -176,9 +176,7 @@ fn run_request(start: StartRun) -> Result<RunRequest, (FailureKind, String)> {
             start.provider
         )));
     }
-    let method = Method::parse(&start.method).ok_or_else(|| {
-        usage(format!("no method `{}` (methods: {})", start.method, method_names()))
-    })?;
+    let method = engine::parse_method(&start.method).map_err(|e| usage(e.to_string()))?;
     let source = match start.source {
         RunSource::Task { id, seed, style, fps } => Source::Task { id, seed, style, fps },
         RunSource::Files { files } => {
@@ -198,10 +196,6 @@ fn run_request(start: StartRun) -> Result<RunRequest, (FailureKind, String)> {
         seed: start.seed,
         start_from: start.start_from.map(|d| PddlPair { domain: d.domain, problem: d.problem }),
     })
-}
-
-fn method_names() -> String {
-    Method::ALL.iter().map(|m| m.name()).collect::<Vec<_>>().join(", ")
 }
 
 fn progress_message(run: u64, progress: Progress<'_>) -> FromWorker {
@@ -245,7 +239,7 @@ mod tests {
     }
 
     fn hello(build: &str) -> String {
-        ToWorker::Hello { protocol: protocol::PROTOCOL_VERSION, build: build.into() }.to_json()
+        ToWorker::hello(build).to_json()
     }
 
     #[test]

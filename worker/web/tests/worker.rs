@@ -41,7 +41,7 @@ async fn turns(n: usize) {
 }
 
 fn hello(build: &str) -> String {
-    ToWorker::Hello { protocol: protocol::PROTOCOL_VERSION, build: build.into() }.to_json()
+    ToWorker::hello(build).to_json()
 }
 
 #[wasm_bindgen_test]
