@@ -1,4 +1,5 @@
-//! `AppState`: what every request handler shares (configuration, upstream client, limits).
+//! `AppState`: what every request handler shares (configuration, upstream client, limits,
+//! the shared runs database).
 
 use std::net::SocketAddr;
 use std::sync::Arc;
@@ -11,6 +12,7 @@ use crate::config::Config;
 use crate::guard::rate_limiter::RateLimiter;
 use crate::model_catalog::ModelCatalog;
 use crate::redactor::Redactor;
+use crate::runs_store::{RunsStore, RunsStoreError};
 use crate::upstream::upstream_client::UpstreamClient;
 
 /// Why the state could not be built.
@@ -25,6 +27,9 @@ pub enum StateError {
     /// `app_dir` is not a readable folder.
     #[error(transparent)]
     AppDir(#[from] AppDirError),
+    /// `runs_db` cannot be opened as the shared runs database.
+    #[error(transparent)]
+    RunsDb(#[from] RunsStoreError),
 }
 
 struct Inner {
@@ -32,9 +37,11 @@ struct Inner {
     upstream: UpstreamClient,
     redactor: Redactor,
     rate_limiter: RateLimiter,
+    share_limiter: RateLimiter,
     permits: Arc<Semaphore>,
     allowed_origins: Vec<HeaderValue>,
     app_files: Option<AppFiles>,
+    runs: Option<RunsStore>,
     model_catalog: ModelCatalog,
 }
 
@@ -45,7 +52,9 @@ pub struct AppState {
 }
 
 impl AppState {
-    /// State for `config`, accepting browser requests from `allowed_origins` only.
+    /// State for `config`, accepting browser requests from `allowed_origins` only. Opens (or
+    /// creates) the shared runs database when `config.runs_db` is set; this blocks briefly,
+    /// so call it before serving.
     pub fn new(config: Config, allowed_origins: &[String]) -> Result<AppState, StateError> {
         let allowed_origins = allowed_origins
             .iter()
@@ -63,15 +72,21 @@ impl AppState {
             .collect::<Result<Vec<_>, _>>()?;
         let upstream = UpstreamClient::new(&config.limits).map_err(StateError::Http)?;
         let app_files = config.app_dir.as_deref().map(AppFiles::open).transpose()?;
+        let runs = config.runs_db.as_deref().map(RunsStore::open).transpose()?;
         let limits = &config.limits;
         Ok(AppState {
             inner: Arc::new(Inner {
                 redactor: Redactor::new(config.secrets()),
                 rate_limiter: RateLimiter::new(limits.rate_burst, limits.rate_per_sec),
+                share_limiter: RateLimiter::new(
+                    limits.share_rate_burst,
+                    limits.share_rate_per_hour / 3600.0,
+                ),
                 permits: Arc::new(Semaphore::new(limits.max_concurrent)),
                 upstream,
                 allowed_origins,
                 app_files,
+                runs,
                 model_catalog: ModelCatalog::default(),
                 config,
             }),
@@ -98,6 +113,11 @@ impl AppState {
         &self.inner.rate_limiter
     }
 
+    /// The per-client share limiter of `POST /api/runs`.
+    pub fn share_limiter(&self) -> &RateLimiter {
+        &self.inner.share_limiter
+    }
+
     /// Permits for upstream calls in flight.
     pub fn permits(&self) -> &Arc<Semaphore> {
         &self.inner.permits
@@ -111,6 +131,11 @@ impl AppState {
     /// The app's static files, when `config.app_dir` is set.
     pub fn app_files(&self) -> Option<&AppFiles> {
         self.inner.app_files.as_ref()
+    }
+
+    /// The shared runs, when sharing is on (`config.runs_db` is set).
+    pub fn runs(&self) -> Option<&RunsStore> {
+        self.inner.runs.as_ref()
     }
 
     /// The model lists of `GET /v1/models`.

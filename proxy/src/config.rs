@@ -24,6 +24,10 @@ pub const GEMINI_DEFAULT_BASE_URL: &str = "https://generativelanguage.googleapis
 /// leaves 4.1 MiB for text, tools and JSON.
 pub const DEFAULT_BODY_LIMIT_BYTES: usize = 16 * 1024 * 1024;
 
+/// The largest shared run (`POST /api/runs`): a run record with a dozen frames and an
+/// uploaded demo's files, base64 in JSON, with room to spare.
+pub const DEFAULT_SHARE_LIMIT_BYTES: usize = 32 * 1024 * 1024;
+
 /// The shortest bearer token accepted (e.g. `openssl rand -hex 16` gives 32 characters).
 pub const MIN_TOKEN_LEN: usize = 16;
 
@@ -95,6 +99,12 @@ pub struct Limits {
     /// How long an upstream's own model list is reused by `GET /v1/models` (a failed one is
     /// asked again after at most 30 s); zero asks every time.
     pub models_cache_ttl: Duration,
+    /// The largest shared run accepted by `POST /api/runs` (413 above).
+    pub share_body_limit_bytes: usize,
+    /// Shares per client in a burst (its own token bucket, apart from the API's).
+    pub share_rate_burst: u32,
+    /// Refill of the share bucket, in shares per hour.
+    pub share_rate_per_hour: f64,
 }
 
 impl Default for Limits {
@@ -113,6 +123,9 @@ impl Default for Limits {
             stream_idle_timeout: Duration::from_secs(120),
             retry: RetryPolicy::default(),
             models_cache_ttl: Duration::from_secs(600),
+            share_body_limit_bytes: DEFAULT_SHARE_LIMIT_BYTES,
+            share_rate_burst: 10,
+            share_rate_per_hour: 30.0,
         }
     }
 }
@@ -129,6 +142,9 @@ pub struct Config {
     /// The browser app's folder (`--app-dir`), served beside the API; `None` serves the API
     /// only.
     pub app_dir: Option<PathBuf>,
+    /// The shared runs database (`--runs-db`, by default
+    /// [`crate::runs_store::default_path`]); `None` turns sharing off (`--no-share`).
+    pub runs_db: Option<PathBuf>,
     /// Human-readable notes about providers that are not offered and why (no key names or
     /// values beyond the variable names).
     pub notes: Vec<String>,
@@ -203,6 +219,9 @@ struct FileLimits {
     stream_idle_timeout_secs: Option<f64>,
     max_retries: Option<u32>,
     models_cache_secs: Option<f64>,
+    share_body_limit_bytes: Option<usize>,
+    share_rate_burst: Option<u32>,
+    share_rate_per_hour: Option<f64>,
 }
 
 impl Config {
@@ -411,6 +430,24 @@ fn apply_limits(limits: &mut Limits, file: &FileLimits) -> Result<(), ConfigErro
         limits.models_cache_ttl = Duration::try_from_secs_f64(v)
             .map_err(|_| ConfigError::BadLimit("models_cache_secs must be 0 or more"))?;
     }
+    if let Some(v) = file.share_body_limit_bytes {
+        if v == 0 {
+            return Err(ConfigError::BadLimit("share_body_limit_bytes must be at least 1"));
+        }
+        limits.share_body_limit_bytes = v;
+    }
+    if let Some(v) = file.share_rate_burst {
+        if v == 0 {
+            return Err(ConfigError::BadLimit("share_rate_burst must be at least 1"));
+        }
+        limits.share_rate_burst = v;
+    }
+    if let Some(v) = file.share_rate_per_hour {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(ConfigError::BadLimit("share_rate_per_hour must be positive"));
+        }
+        limits.share_rate_per_hour = v;
+    }
     Ok(())
 }
 
@@ -537,6 +574,9 @@ mod tests {
             request_timeout_secs = 1.5
             max_retries = 0
             models_cache_secs = 60
+            share_body_limit_bytes = 1048576
+            share_rate_burst = 3
+            share_rate_per_hour = 6.5
         "#;
         let config = Config::from_sources(
             &env(&[("LAB_KEY", "lab-secret-1"), ("PDDL_ART_PROXY_TOKEN", "tok-0123456789abcdef")]),
@@ -554,6 +594,9 @@ mod tests {
         assert_eq!(config.limits.request_timeout, Duration::from_millis(1500));
         assert_eq!(config.limits.retry.max_retries, 0);
         assert_eq!(config.limits.models_cache_ttl, Duration::from_secs(60));
+        assert_eq!(config.limits.share_body_limit_bytes, 1_048_576);
+        assert_eq!(config.limits.share_rate_burst, 3);
+        assert_eq!(config.limits.share_rate_per_hour, 6.5);
         assert_eq!(config.secrets().len(), 2);
     }
 
@@ -591,6 +634,9 @@ mod tests {
             "[limits]\nrate_per_sec = 0",
             "[limits]\nrequest_timeout_secs = -1",
             "[limits]\nmodels_cache_secs = -1",
+            "[limits]\nshare_body_limit_bytes = 0",
+            "[limits]\nshare_rate_burst = 0",
+            "[limits]\nshare_rate_per_hour = 0",
             "not toml",
         ];
         for text in cases {

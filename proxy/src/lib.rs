@@ -8,6 +8,8 @@
 //! environment into [`Secret`]s, put only into upstream request headers, and never into a
 //! response, an error, a log line or a header sent to a client (a [`Redactor`] scrubs all
 //! outgoing text as a last defence). The upstream host comes only from the configuration.
+//! A shared run (`POST /api/runs`, kept in [`runs_store`]) that holds a key or the bearer
+//! token is refused, and a stored one that holds a secret configured later is not served.
 
 pub mod app_files;
 pub mod app_state;
@@ -18,8 +20,12 @@ pub mod model_route;
 pub mod proxy_error;
 pub mod redactor;
 pub mod routes;
+pub mod run_id;
+pub mod runs_store;
 pub mod secret;
 pub mod serve;
+pub mod share_document;
+pub mod share_error;
 pub mod upstream;
 pub mod wire;
 
@@ -40,9 +46,12 @@ pub use routes::chat_completions::{PROVIDER_FIELD, RETRIES_HEADER};
 pub use secret::Secret;
 
 /// The proxy's router: `POST /v1/chat/completions`, `GET /v1/models` (both behind the
-/// bearer token when one is set, and the per-client rate limit), `GET /healthz`; with an app
-/// folder (`config.app_dir`), every other `GET` serves its files (no token, no rate limit;
-/// see [`app_files`]); CORS and the origin check for all. Add routes with `Router::merge`.
+/// bearer token when one is set, and the per-client rate limit), `GET /healthz`; shared
+/// runs: `POST /api/runs` (no token: the share limit and the share body limit), `GET
+/// /api/runs/{id}` and `GET /r/{id}` (no token, the rate limit; see [`routes::runs`]); with
+/// an app folder (`config.app_dir`), every other `GET` serves its files (no token, no rate
+/// limit; see [`app_files`]); CORS and the origin check for all. Add routes with
+/// `Router::merge`.
 pub fn app(state: AppState) -> Router {
     let limits = &state.config().limits;
     let api = Router::new()
@@ -55,9 +64,16 @@ pub fn app(state: AppState) -> Router {
         .allow_origin(AllowOrigin::list(state.allowed_origins().iter().cloned()))
         .allow_methods([Method::GET, Method::POST])
         .allow_headers([header::AUTHORIZATION, header::CONTENT_TYPE])
-        .expose_headers([header::RETRY_AFTER, HeaderName::from_static(RETRIES_HEADER)])
+        .expose_headers([
+            header::RETRY_AFTER,
+            header::LOCATION,
+            HeaderName::from_static(RETRIES_HEADER),
+        ])
         .max_age(Duration::from_secs(600));
-    let mut router = Router::new().route("/healthz", get(routes::models::healthz)).merge(api);
+    let mut router = Router::new()
+        .route("/healthz", get(routes::models::healthz))
+        .merge(api)
+        .merge(shared_runs(&state));
     if state.app_files().is_some() {
         // The fallback: every API route above keeps priority.
         router = router.fallback(get(routes::app_files::app_file));
@@ -66,4 +82,25 @@ pub fn app(state: AppState) -> Router {
         .layer(cors)
         .layer(from_fn_with_state(state.clone(), guard::origin_guard))
         .with_state(state)
+}
+
+/// The shared runs' routes; with sharing off (no `config.runs_db`) they all answer 404
+/// "sharing is disabled on this proxy".
+fn shared_runs(state: &AppState) -> Router<AppState> {
+    use routes::runs;
+    if state.runs().is_none() {
+        return Router::new()
+            .route("/api/runs", post(runs::sharing_disabled))
+            .route("/api/runs/{id}", get(runs::sharing_disabled))
+            .route("/r/{id}", get(runs::sharing_disabled_page));
+    }
+    let share = Router::new()
+        .route("/api/runs", post(runs::share_run))
+        .layer(DefaultBodyLimit::max(state.config().limits.share_body_limit_bytes))
+        .route_layer(from_fn_with_state(state.clone(), guard::share_rate_guard));
+    let read = Router::new()
+        .route("/api/runs/{id}", get(runs::shared_run))
+        .route("/r/{id}", get(runs::shared_page))
+        .route_layer(from_fn_with_state(state.clone(), guard::rate_guard));
+    share.merge(read)
 }

@@ -34,6 +34,14 @@ struct Args {
     /// .br/.gz variants) to serve beside the API; without it only the API is served.
     #[arg(long = "app-dir", value_name = "DIR")]
     app_dir: Option<PathBuf>,
+    /// The SQLite file that keeps shared runs (POST /api/runs, /r/ID), created with its
+    /// folder if missing [default: $XDG_DATA_HOME/pddl-art/runs.sqlite3, else
+    /// $HOME/.local/share/pddl-art/runs.sqlite3].
+    #[arg(long = "runs-db", value_name = "PATH", conflicts_with = "no_share")]
+    runs_db: Option<PathBuf>,
+    /// Turn sharing off: /api/runs and /r/ID answer 404 and no database is opened.
+    #[arg(long = "no-share")]
+    no_share: bool,
 }
 
 #[tokio::main]
@@ -57,6 +65,14 @@ async fn main() -> anyhow::Result<()> {
     };
     let mut config = Config::from_sources(&env, toml_text.as_deref())?;
     config.app_dir = args.app_dir;
+    config.runs_db = match (args.no_share, args.runs_db) {
+        (true, _) => None,
+        (false, Some(path)) => Some(path),
+        // Without a home there is no default place: the proxy serves, without sharing.
+        (false, None) => pddl_art_proxy::runs_store::default_path(&env)
+            .inspect_err(|error| tracing::warn!("{error}; sharing is disabled"))
+            .ok(),
+    };
     config.check_listen(args.listen)?;
     for note in &config.notes {
         tracing::info!("{note}");
@@ -77,6 +93,10 @@ async fn main() -> anyhow::Result<()> {
     let state = AppState::new(config, &origins)?;
     if let Some(files) = state.app_files() {
         tracing::info!(app_dir = %files.root().display(), "serving the app's files");
+    }
+    match state.runs() {
+        Some(runs) => tracing::info!(runs_db = %runs.path().display(), "keeping shared runs"),
+        None => tracing::info!("sharing is disabled"),
     }
 
     let mut stdout = std::io::stdout();

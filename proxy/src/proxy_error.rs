@@ -6,7 +6,8 @@ use axum::response::{IntoResponse, Response};
 use serde_json::{Value, json};
 
 /// A failed request. The client sees a status and `{"error": {"message", "type", "code"}}`
-/// (OpenAI's error shape); messages never hold keys, upstream headers or internals.
+/// (OpenAI's error shape); messages never hold keys, upstream headers or internals. (The
+/// shared runs' routes have their own, [`crate::share_error::ShareError`], in the same shape.)
 #[derive(Debug, thiserror::Error)]
 pub enum ProxyError {
     /// The request body is not a valid chat request.
@@ -206,8 +207,14 @@ impl ProxyError {
 
     /// The error object, `{"error": {...}}`, also sent as the last event of a broken stream.
     pub fn body_json(&self) -> Value {
-        json!({ "error": { "message": self.to_string(), "type": self.kind(), "code": self.code() } })
+        error_json(&self.to_string(), self.kind(), self.code())
     }
+}
+
+/// The error object every JSON error of the proxy has: `{"error": {"message", "type",
+/// "code"}}` (OpenAI's shape).
+pub fn error_json(message: &str, kind: &str, code: &str) -> Value {
+    json!({ "error": { "message": message, "type": kind, "code": code } })
 }
 
 impl IntoResponse for ProxyError {

@@ -38,6 +38,19 @@ impl Redactor {
         }
         out
     }
+
+    /// Whether `bytes` hold any of the secrets (the ones [`Redactor::redact`] would replace).
+    pub fn finds_secret(&self, bytes: &[u8]) -> bool {
+        match std::str::from_utf8(bytes) {
+            // The usual case (JSON text): a substring search that does not slow down on
+            // repetitive text.
+            Ok(text) => self.secrets.iter().any(|secret| text.contains(secret.expose())),
+            Err(_) => self.secrets.iter().any(|secret| {
+                let needle = secret.expose().as_bytes();
+                bytes.windows(needle.len()).any(|window| window == needle)
+            }),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -53,5 +66,9 @@ mod tests {
         );
         assert_eq!(redactor.redact("short stays"), "short stays");
         assert!(matches!(redactor.redact("clean"), Cow::Borrowed(_)));
+        assert!(redactor.finds_secret(b"{\"k\": \"sk-abcdefgh\"}"));
+        assert!(!redactor.finds_secret(b"sk-abcdefg short stays"));
+        assert!(!Redactor::default().finds_secret(b"anything"));
+        assert!(redactor.finds_secret(b"\xff not UTF-8 sk-abcdefgh"));
     }
 }

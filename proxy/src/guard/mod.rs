@@ -1,4 +1,5 @@
-//! Request guards: allowed origins, the bearer token and the per-client rate limit.
+//! Request guards: allowed origins, the bearer token, the per-client rate limit and the
+//! per-client share limit.
 
 pub mod rate_limiter;
 
@@ -12,6 +13,7 @@ use axum::response::{IntoResponse, Response};
 
 use crate::app_state::AppState;
 use crate::proxy_error::ProxyError;
+use crate::share_error::ShareError;
 
 /// Rejects (403) any request whose `Origin` header is not an allowed origin, so that other
 /// web pages (and DNS-rebinding pages) cannot use the proxy from a browser even when CORS
@@ -48,13 +50,39 @@ pub async fn auth_guard(State(state): State<AppState>, request: Request, next: N
 
 /// Applies the per-client token bucket (429 with `Retry-After`).
 pub async fn rate_guard(State(state): State<AppState>, request: Request, next: Next) -> Response {
-    let client = request
-        .extensions()
-        .get::<ConnectInfo<SocketAddr>>()
-        .map_or(IpAddr::V4(Ipv4Addr::UNSPECIFIED), |info| info.0.ip());
+    let client = client_ip(&request);
     if let Err(retry_after_secs) = state.rate_limiter().check(client, Instant::now()) {
         tracing::warn!(%client, "client rate limit reached");
         return ProxyError::RateLimited { retry_after_secs }.into_response();
     }
     next.run(request).await
+}
+
+/// Applies the per-client share bucket to `POST /api/runs` (429 with `Retry-After`), before
+/// the body is read. Every attempt counts, refused ones too.
+pub async fn share_rate_guard(
+    State(state): State<AppState>,
+    request: Request,
+    next: Next,
+) -> Response {
+    let client = client_ip(&request);
+    if let Err(retry_after_secs) = state.share_limiter().check(client, Instant::now()) {
+        tracing::warn!(%client, "client share limit reached");
+        let limits = &state.config().limits;
+        return ShareError::RateLimited {
+            retry_after_secs,
+            per_hour: limits.share_rate_per_hour,
+            burst: limits.share_rate_burst,
+        }
+        .into_response();
+    }
+    next.run(request).await
+}
+
+/// The client's address (unspecified when the server gave none, as in `oneshot` tests).
+fn client_ip(request: &Request) -> IpAddr {
+    request
+        .extensions()
+        .get::<ConnectInfo<SocketAddr>>()
+        .map_or(IpAddr::V4(Ipv4Addr::UNSPECIFIED), |info| info.0.ip())
 }

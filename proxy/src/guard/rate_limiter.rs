@@ -79,6 +79,24 @@ mod tests {
     }
 
     #[test]
+    fn an_hourly_bucket_says_how_long_to_wait() {
+        // The share bucket's defaults: 10 at once, 30 an hour (one every 120 s).
+        let limiter = RateLimiter::new(10, 30.0 / 3600.0);
+        let a: IpAddr = [10, 0, 0, 1].into();
+        let t0 = Instant::now();
+        for _ in 0..10 {
+            assert_eq!(limiter.check(a, t0), Ok(()));
+        }
+        assert_eq!(limiter.check(a, t0), Err(120));
+        assert_eq!(limiter.check(a, t0 + Duration::from_millis(60_500)), Err(60));
+        assert_eq!(limiter.check(a, t0 + Duration::from_secs(121)), Ok(()));
+        // The second past the token's 120 s is kept.
+        assert_eq!(limiter.check(a, t0 + Duration::from_secs(121)), Err(119));
+        // A clock that goes backwards refills nothing.
+        assert_eq!(limiter.check(a, t0), Err(119));
+    }
+
+    #[test]
     fn memory_stays_bounded() {
         let limiter = RateLimiter::new(1, 1000.0);
         let t0 = Instant::now();

@@ -3,3 +3,4 @@
 pub mod app_files;
 pub mod chat_completions;
 pub mod models;
+pub mod runs;

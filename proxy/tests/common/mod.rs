@@ -233,6 +233,8 @@ pub fn test_limits() -> Limits {
     Limits {
         rate_burst: 10_000,
         rate_per_sec: 10_000.0,
+        share_rate_burst: 10_000,
+        share_rate_per_hour: 10_000.0,
         connect_timeout: Duration::from_secs(2),
         request_timeout: Duration::from_millis(1500),
         first_byte_timeout: Duration::from_millis(1500),
