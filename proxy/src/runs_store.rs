@@ -24,6 +24,9 @@ pub const STORE_VERSION: i64 = 1;
 /// The database's file name under the data folder.
 const FILE_NAME: &str = "runs.sqlite3";
 
+/// New ids tried before an insert gives up (one is all it ever takes).
+const ID_ATTEMPTS: usize = 4;
+
 /// How long a call waits for another process holding the database's write lock.
 const BUSY_TIMEOUT: Duration = Duration::from_secs(5);
 
@@ -78,6 +81,9 @@ pub enum RunsStoreError {
     /// A query failed.
     #[error("the shared runs database failed")]
     Sqlite(#[from] rusqlite::Error),
+    /// Every new id tried was taken (the random source is broken).
+    #[error("no unused run id was found")]
+    NoFreeId,
     /// No run id could be made.
     #[error(transparent)]
     Id(#[from] RunIdError),
@@ -136,7 +142,7 @@ impl RunsStore {
         self.blocking(move |connection| {
             // 128 random bits do not collide in practice; a collision would take a new id
             // rather than touch the stored run.
-            loop {
+            for _ in 0..ID_ATTEMPTS {
                 let id = RunId::random()?;
                 let inserted = connection.execute(
                     "INSERT INTO runs (id, created_unix, bytes) VALUES (?1, ?2, ?3) ON CONFLICT (id) DO NOTHING",
@@ -146,6 +152,7 @@ impl RunsStore {
                     return Ok(id);
                 }
             }
+            Err(RunsStoreError::NoFreeId)
         })
         .await
     }

@@ -1,5 +1,6 @@
-//! Security properties, each with a test: keys never reach clients or logs, the bearer token,
-//! CORS and origins, the body limit, no open relay, rate limit and concurrency cap.
+//! Security properties, each with a test: keys never reach clients, logs or shared runs, the
+//! bearer token, CORS and origins, the body limit, no open relay, rate limit and concurrency
+//! cap.
 #![cfg(not(target_arch = "wasm32"))]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
@@ -126,6 +127,24 @@ async fn keys_never_reach_a_response_an_error_a_header_or_a_log_line() {
     .await;
     let state = common::state(config_for(&upstream));
     answers.push(chat(&state, simple("anthropic/claude-test", true)).await);
+
+    // Shared runs that hold a key are refused without echoing it.
+    let runs_db = std::env::temp_dir()
+        .join(format!("pddl-art-security-{}", std::process::id()))
+        .join("runs.sqlite3");
+    let state = common::state(Config { runs_db: Some(runs_db.clone()), ..config_for(&upstream) });
+    for key in ALL_KEYS {
+        let run =
+            json!({"schema_version": "1.0", "record": {"format": "pddl-art-run", "note": key}});
+        let headers = [("content-type", "application/json")];
+        let answer = send(&state, "POST", "/api/runs", &headers, Some(run.to_string())).await;
+        assert_eq!(answer.status, 422, "{}", answer.body);
+        answers.push(answer);
+    }
+    drop(state);
+    if let Some(folder) = runs_db.parent() {
+        let _ = std::fs::remove_dir_all(folder);
+    }
 
     for answer in &answers {
         assert_no_key(&answer.everything(), "a response");
