@@ -86,7 +86,7 @@ web_js="$(hashed "$stage/pddl_art_web.js")"
 cp app/app.css "$stage/app.css"
 app_css="$(hashed "$stage/app.css")"
 
-sed -e "s#\./app\.js#./$app_js#g" -e "s#\./app\.css#./$app_css#g" index.html >"$stage/index.html"
+sed -e "s#/app\.js#/$app_js#g" -e "s#/app\.css#/$app_css#g" index.html >"$stage/index.html"
 sed -e "s#\./pddl_art_web\.js#./$web_js#g" app/worker.js >"$stage/worker.js"
 for name in "$app_js" "$app_css"; do
   grep -q "$name" "$stage/index.html" || { echo "index.html does not name $name" >&2; exit 1; }

@@ -122,3 +122,45 @@ pub fn mark(name: &str) {
         let _ = performance.mark(name);
     }
 }
+
+fn location() -> Option<web_sys::Location> {
+    web_sys::window().map(|w| w.location())
+}
+
+/// The page's path (`/`, `/r/ID`).
+pub fn location_path() -> String {
+    location().and_then(|l| l.pathname().ok()).unwrap_or_default()
+}
+
+/// The page's query (`?task=...`, or empty).
+pub fn location_search() -> String {
+    location().and_then(|l| l.search().ok()).unwrap_or_default()
+}
+
+/// The page's fragment (`#t=...`, or empty).
+pub fn location_hash() -> String {
+    location().and_then(|l| l.hash().ok()).unwrap_or_default()
+}
+
+/// `url` (a path) on this page's origin.
+pub fn absolute(url: &str) -> String {
+    match location().and_then(|l| l.origin().ok()) {
+        Some(origin) if url.starts_with('/') => format!("{origin}{url}"),
+        _ => url.to_owned(),
+    }
+}
+
+/// Replaces the address shown (no navigation, no history entry).
+pub fn replace_url(url: &str) {
+    if let Some(history) = web_sys::window().and_then(|w| w.history().ok()) {
+        let _ = history.replace_state_with_url(&wasm_bindgen::JsValue::NULL, "", Some(url));
+    }
+}
+
+/// A file's text (UTF-8).
+pub async fn file_text(file: &web_sys::File) -> Result<String, String> {
+    let text = wasm_bindgen_futures::JsFuture::from(file.text())
+        .await
+        .map_err(|e| format!("cannot be read: {}", describe(&e)))?;
+    text.as_string().ok_or_else(|| "cannot be read as text".into())
+}

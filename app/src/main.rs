@@ -2,9 +2,14 @@
 //! app/build.sh's output. It links [`protocol`] only; the engine runs in the Web Worker
 //! (`app/worker.js` over `worker/web`).
 
+mod highlight;
 mod link;
 mod model;
 mod page;
+mod pddl_view;
+mod share;
+mod upload;
+mod versions;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {

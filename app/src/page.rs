@@ -5,12 +5,18 @@ use std::time::Duration;
 
 use leptos::prelude::*;
 use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSummary, ToWorker};
+use serde_json::Value;
 
 use crate::link::{self, Incoming, Link};
 use crate::model::{RunResult, RunView};
+use crate::pddl_view;
+use crate::share::{self, Fragment, Inputs, Shared};
+use crate::upload::{self, Upload};
+use crate::versions::{self, PddlVersion};
 
-/// The worker's script, beside index.html.
-const WORKER_URL: &str = "./worker.js";
+/// The worker's script, beside index.html at the site's root (root-absolute, as every path
+/// of the page is: the page is also served at `/r/ID`).
+const WORKER_URL: &str = "/worker.js";
 /// How long a cancelled run may take to stop before its worker is restarted.
 const CANCEL_GRACE: Duration = Duration::from_millis(500);
 
@@ -43,27 +49,95 @@ struct Problem {
 
 /// The files of a finished run and their download links.
 #[derive(Clone, Debug, PartialEq)]
-struct Finished {
-    result: RunResult,
+pub(crate) struct Finished {
+    pub(crate) result: RunResult,
     downloads: Vec<(&'static str, String)>,
 }
 
+/// Where the demonstration of the next run comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SourceKind {
+    /// A built-in task, recorded in the worker.
+    Task,
+    /// The user's demo folder or `.zip`.
+    Upload,
+}
+
+/// Where sharing the finished run stands.
+#[derive(Clone, Debug, PartialEq)]
+enum ShareState {
+    Idle,
+    Storing,
+    Stored(String),
+    Failed(String),
+}
+
+/// A run opened read-only (a share link, a record file).
+#[derive(Clone, Debug, PartialEq)]
+struct ReadOnly {
+    /// Where it came from, in words (`shared run 0123…`, `run.json`).
+    origin: String,
+    /// The engine version that made it, if known.
+    engine_version: Option<String>,
+    /// The inputs, when it ran on a built-in task.
+    inputs: Option<Inputs>,
+    /// An uploaded demo's files, if kept.
+    demo: Option<Value>,
+}
+
 #[derive(Clone, Copy)]
-struct State {
+pub(crate) struct State {
     phase: RwSignal<Phase>,
     ever_ready: RwSignal<bool>,
+    engine_version: RwSignal<String>,
     tasks: RwSignal<Vec<TaskSummary>>,
+    source_kind: RwSignal<SourceKind>,
     task: RwSignal<String>,
     seed: RwSignal<String>,
     provider: RwSignal<String>,
     method: RwSignal<String>,
+    upload_label: RwSignal<Option<String>>,
+    upload: StoredValue<Option<RunSource>>,
+    reading: RwSignal<bool>,
     next_run: RwSignal<u64>,
     active: RwSignal<Option<u64>>,
     run: RwSignal<Option<RunView>>,
     notes: RwSignal<Vec<String>>,
-    finished: RwSignal<Option<Finished>>,
+    pub(crate) finished: RwSignal<Option<Finished>>,
     problem: RwSignal<Option<Problem>>,
+    /// A notice about the inputs or the opened run (an engine-version mismatch).
+    notice: RwSignal<Option<String>>,
+    /// The events of the run shown (live or replayed).
+    events: StoredValue<Vec<Value>>,
+    /// Its PDDL versions.
+    pub(crate) versions: RwSignal<Vec<PddlVersion>>,
+    /// The version the PDDL view shows (`None`: the latest).
+    pub(crate) shown_version: RwSignal<Option<u64>>,
+    /// The stage opened in the stage list.
+    open_stage: RwSignal<Option<String>>,
+    /// The run record of the finished run shown.
+    record: StoredValue<Option<Value>>,
+    /// The inputs of the run shown, when it ran on a built-in task.
+    run_inputs: StoredValue<Option<Inputs>>,
+    /// An uploaded demo of the run shown (kept for sharing).
+    run_demo: StoredValue<Option<RunSource>>,
+    share: RwSignal<ShareState>,
+    read_only: RwSignal<Option<ReadOnly>>,
+    /// Inputs from the page's link, started once the worker is ready.
+    pending: StoredValue<Option<Inputs>>,
     link: StoredValue<Option<Link>, LocalStorage>,
+}
+
+/// The most of an uploaded demo a share keeps (a larger one is shared as its record only).
+const MAX_SHARED_DEMO_BYTES: usize = 12 * 1024 * 1024;
+
+/// The bytes of an uploaded demo's files.
+fn demo_bytes(source: &RunSource) -> usize {
+    match source {
+        RunSource::Task { .. } => 0,
+        RunSource::Zip { bytes } => bytes.len(),
+        RunSource::Files { files } => files.iter().map(|f| f.bytes.len()).sum(),
+    }
 }
 
 fn kind_word(kind: FailureKind) -> &'static str {
@@ -95,17 +169,33 @@ impl State {
         State {
             phase: RwSignal::new(Phase::Loading),
             ever_ready: RwSignal::new(false),
+            engine_version: RwSignal::new(String::new()),
             tasks: RwSignal::new(Vec::new()),
+            source_kind: RwSignal::new(SourceKind::Task),
             task: RwSignal::new(String::new()),
             seed: RwSignal::new("0".into()),
             provider: RwSignal::new("builtin".into()),
             method: RwSignal::new("pddl-art".into()),
+            upload_label: RwSignal::new(None),
+            upload: StoredValue::new(None),
+            reading: RwSignal::new(false),
             next_run: RwSignal::new(1),
             active: RwSignal::new(None),
             run: RwSignal::new(None),
             notes: RwSignal::new(Vec::new()),
             finished: RwSignal::new(None),
             problem: RwSignal::new(None),
+            notice: RwSignal::new(None),
+            events: StoredValue::new(Vec::new()),
+            versions: RwSignal::new(Vec::new()),
+            shown_version: RwSignal::new(None),
+            open_stage: RwSignal::new(None),
+            record: StoredValue::new(None),
+            run_inputs: StoredValue::new(None),
+            run_demo: StoredValue::new(None),
+            share: RwSignal::new(ShareState::Idle),
+            read_only: RwSignal::new(None),
+            pending: StoredValue::new(None),
             link: StoredValue::new_local(None),
         }
     }
@@ -163,7 +253,8 @@ impl State {
             }
         };
         match message {
-            FromWorker::Ready { .. } => {
+            FromWorker::Ready { engine_version, .. } => {
+                self.engine_version.set(engine_version);
                 self.phase.set(Phase::Ready);
                 if !self.ever_ready.get_untracked() {
                     link::mark("pddl-art:worker-ready");
@@ -179,7 +270,14 @@ impl State {
                 {
                     self.task.set(first.id.clone());
                 }
+                if self.tasks.with_untracked(Vec::is_empty) {
+                    link::mark("pddl-art:controls-ready");
+                }
                 self.tasks.set(tasks);
+                if let Some(inputs) = self.pending.get_value() {
+                    self.pending.set_value(None);
+                    self.start_inputs(&inputs);
+                }
             }
             FromWorker::Progress { run, progress } if self.mine(run) => {
                 self.notes.update(|n| n.push(progress_text(&progress)));
@@ -190,21 +288,14 @@ impl State {
                         r.apply(&event);
                     }
                 });
+                let kind = event["event"].as_str().unwrap_or_default().to_owned();
+                self.events.update_value(|e| e.push(event));
+                if matches!(kind.as_str(), "version" | "planner" | "syntax") {
+                    self.versions.set(self.events.with_value(|e| versions::versions(e)));
+                }
             }
             FromWorker::Finished { run, record } if self.mine(run) => {
-                let result = RunResult::from_record(&record);
-                let record_text = serde_json::to_string_pretty(&record).unwrap_or_default();
-                let files = [
-                    ("domain.pddl", result.domain.clone(), "text/plain"),
-                    ("problem.pddl", result.problem.clone(), "text/plain"),
-                    ("plan", result.plan_text(), "text/plain"),
-                    ("run.json", record_text, "application/json"),
-                ];
-                let downloads = files
-                    .into_iter()
-                    .filter_map(|(name, text, mime)| Some((name, link::blob_url(&text, mime)?)))
-                    .collect();
-                self.finished.set(Some(Finished { result, downloads }));
+                self.show_finished(record);
                 self.end_run(None);
                 link::mark("pddl-art:run-finished");
             }
@@ -234,10 +325,226 @@ impl State {
         self.finished.set(None);
     }
 
+    /// Forgets the run shown (before a new run, or before opening another).
+    fn clear_run(self) {
+        self.clear_downloads();
+        self.problem.set(None);
+        self.notes.set(Vec::new());
+        self.events.set_value(Vec::new());
+        self.versions.set(Vec::new());
+        self.shown_version.set(None);
+        self.open_stage.set(None);
+        self.record.set_value(None);
+        self.share.set(ShareState::Idle);
+        self.read_only.set(None);
+    }
+
+    /// Shows a finished run's record: its files, downloads and versions.
+    fn show_finished(self, record: Value) {
+        let result = RunResult::from_record(&record);
+        let record_text = serde_json::to_string_pretty(&record).unwrap_or_default();
+        let files = [
+            ("domain.pddl", result.domain.clone(), "text/plain"),
+            ("problem.pddl", result.problem.clone(), "text/plain"),
+            ("plan", result.plan_text(), "text/plain"),
+            ("run.json", record_text, "application/json"),
+        ];
+        let downloads = files
+            .into_iter()
+            .filter_map(|(name, text, mime)| Some((name, link::blob_url(&text, mime)?)))
+            .collect();
+        if let Some(events) = record["events"].as_array() {
+            self.versions.set(versions::versions(events));
+            self.events.set_value(events.clone());
+        }
+        self.finished.set(Some(Finished { result, downloads }));
+        self.record.set_value(Some(record));
+    }
+
+    /// Opens a run read-only (a share, a record file), replayed from its record.
+    fn open_shared(self, shared: Shared, origin: String) {
+        if self.active.get_untracked().is_some() {
+            self.problem.set(Some(Problem {
+                kind: "Cannot open it now",
+                message: "a run is in progress: cancel it first".into(),
+            }));
+            return;
+        }
+        self.clear_run();
+        let method = shared.record["method"].as_str().unwrap_or("pddl-art").to_owned();
+        let mut view = RunView::new(&method);
+        for event in shared.record["events"].as_array().into_iter().flatten() {
+            view.apply(event);
+        }
+        view.stop();
+        self.run.set(Some(view));
+        let mine = self.engine_version.get_untracked();
+        self.notice.set(match &shared.engine_version {
+            Some(theirs) if !mine.is_empty() && *theirs != mine => Some(format!(
+                "This run was made with engine {theirs}; this page runs engine {mine}. It is shown as recorded; a new run from its inputs may differ."
+            )),
+            _ => None,
+        });
+        self.run_inputs.set_value(shared.inputs.clone());
+        self.run_demo.set_value(None);
+        self.show_finished(shared.record);
+        self.read_only.set(Some(ReadOnly {
+            origin,
+            engine_version: shared.engine_version,
+            inputs: shared.inputs,
+            demo: shared.demo,
+        }));
+        let fragment = Fragment::parse(&link::location_hash());
+        if let Some(v) = fragment.v {
+            self.shown_version.set(Some(v));
+        }
+        if fragment.stage.is_some() {
+            self.open_stage.set(fragment.stage);
+        }
+        link::mark("pddl-art:shared-open");
+    }
+
+    /// "Open as a new run": the shared run's inputs (or its demo) become the page's.
+    fn fork(self) {
+        let Some(read_only) = self.read_only.get_untracked() else { return };
+        if let Some(inputs) = &read_only.inputs {
+            self.fill(inputs);
+        } else if let Some(demo) = read_only.demo {
+            match serde_json::from_value::<RunSource>(demo) {
+                Ok(source) => {
+                    self.upload.set_value(Some(source));
+                    self.upload_label.set(Some("the shared run's demo".into()));
+                    self.source_kind.set(SourceKind::Upload);
+                }
+                Err(e) => self.notice.set(Some(format!("the shared demo cannot be read: {e}"))),
+            }
+        } else {
+            self.notice.set(Some(
+                "This run's demo was not kept with it: choose a demo to run again.".into(),
+            ));
+            self.source_kind.set(SourceKind::Upload);
+        }
+        self.read_only.set(None);
+        link::replace_url("/");
+    }
+
+    /// Sets the inputs form from `inputs`.
+    fn fill(self, inputs: &Inputs) {
+        self.source_kind.set(SourceKind::Task);
+        self.task.set(inputs.task.clone());
+        self.seed.set(inputs.seed.to_string());
+        self.provider.set(inputs.provider.clone());
+        self.method.set(inputs.method.clone());
+    }
+
+    /// Starts the run an inputs link names (saying so when its engine version differs).
+    fn start_inputs(self, inputs: &Inputs) {
+        let known = self.tasks.with_untracked(|t| t.iter().any(|t| t.id == inputs.task));
+        if !known {
+            self.problem.set(Some(Problem {
+                kind: "Cannot run as asked",
+                message: format!(
+                    "the link names the task `{}`, which this engine does not have",
+                    inputs.task
+                ),
+            }));
+            return;
+        }
+        self.fill(inputs);
+        self.start();
+        let mine = self.engine_version.get_untracked();
+        if !inputs.engine.is_empty() && inputs.engine != mine {
+            self.notice.set(Some(format!(
+                "This link was made with engine {}; this page runs engine {mine}, so the run may differ from the one linked.",
+                inputs.engine
+            )));
+        }
+    }
+
+    /// Reads the page's URL: a shared run (`/r/ID`) or an inputs link (`?task=...`).
+    fn route(self) {
+        let path = link::location_path();
+        if let Some(id) = share::run_id(&path) {
+            let id = id.to_owned();
+            leptos::task::spawn_local(async move {
+                match share::browser::load(&id).await.and_then(|text| share::read(&text)) {
+                    Ok(shared) => self.open_shared(shared, format!("shared run {id}")),
+                    Err(message) => self
+                        .problem
+                        .set(Some(Problem { kind: "The shared run cannot be opened", message })),
+                }
+            });
+            return;
+        }
+        match Inputs::from_query(&link::location_search()) {
+            Ok(Some(inputs)) => self.pending.set_value(Some(inputs)),
+            Ok(None) => {}
+            Err(message) => self.problem.set(Some(Problem { kind: "Unusable link", message })),
+        }
+    }
+
+    /// Stores the finished run through the proxy and shows its link.
+    fn share_run(self) {
+        let Some(record) = self.record.get_value() else { return };
+        let demo = self.run_demo.with_value(|d| {
+            d.as_ref()
+                .filter(|d| demo_bytes(d) <= MAX_SHARED_DEMO_BYTES)
+                .and_then(|d| serde_json::to_value(d).ok())
+        });
+        let inputs = self.run_inputs.get_value();
+        let document =
+            share::document(&record, inputs.as_ref(), &self.engine_version.get_untracked(), demo)
+                .to_string();
+        self.share.set(ShareState::Storing);
+        leptos::task::spawn_local(async move {
+            let state = match share::browser::store(&document).await {
+                Ok(url) => ShareState::Stored(link::absolute(&url)),
+                Err(e) => ShareState::Failed(e),
+            };
+            self.share.set(state);
+        });
+    }
+
+    /// Reads a dropped or picked demo.
+    fn take_upload(self, files: Vec<(String, web_sys::File)>) {
+        self.reading.set(true);
+        self.problem.set(None);
+        leptos::task::spawn_local(async move {
+            match upload::browser::read(files).await {
+                Ok(Upload { label, source }) => {
+                    self.upload.set_value(Some(source));
+                    self.upload_label.set(Some(label));
+                }
+                Err(message) => {
+                    self.upload.set_value(None);
+                    self.upload_label.set(None);
+                    self.problem.set(Some(Problem { kind: "Demonstration refused", message }));
+                }
+            }
+            self.reading.set(false);
+        });
+    }
+
+    /// Opens a run record (or a share document) from a file.
+    fn open_file(self, file: web_sys::File) {
+        let name = file.name();
+        leptos::task::spawn_local(async move {
+            match link::file_text(&file).await.and_then(|text| share::read(&text)) {
+                Ok(shared) => self.open_shared(shared, name),
+                Err(message) => self.problem.set(Some(Problem {
+                    kind: "The run record cannot be opened",
+                    message: format!("{name}: {message}"),
+                })),
+            }
+        });
+    }
+
     fn can_start(self) -> bool {
-        self.phase.get() == Phase::Ready
-            && self.active.get().is_none()
-            && !self.task.get().is_empty()
+        let has_source = match self.source_kind.get() {
+            SourceKind::Task => !self.task.get().is_empty(),
+            SourceKind::Upload => self.upload_label.get().is_some() && !self.reading.get(),
+        };
+        self.phase.get() == Phase::Ready && self.active.get().is_none() && has_source
     }
 
     fn start(self) {
@@ -255,21 +562,45 @@ impl State {
             }
         };
         let run = self.next_run.get_untracked();
-        self.next_run.set(run + 1);
         let method = self.method.get_untracked();
-        self.clear_downloads();
-        self.problem.set(None);
-        self.notes.set(Vec::new());
+        let provider = self.provider.get_untracked();
+        let (source, inputs) = match self.source_kind.get_untracked() {
+            SourceKind::Task => {
+                let inputs = Inputs {
+                    task: self.task.get_untracked(),
+                    seed,
+                    style: "human".into(),
+                    provider: provider.clone(),
+                    method: method.clone(),
+                    engine: self.engine_version.get_untracked(),
+                };
+                let source = RunSource::Task {
+                    id: inputs.task.clone(),
+                    seed,
+                    style: inputs.style.clone(),
+                    fps: 5.0,
+                };
+                (source, Some(inputs))
+            }
+            SourceKind::Upload => match self.upload.get_value() {
+                Some(source) => (source, None),
+                None => return,
+            },
+        };
+        self.next_run.set(run + 1);
+        self.clear_run();
+        self.notice.set(None);
+        let demo = match &source {
+            RunSource::Task { .. } => None,
+            upload => Some(upload.clone()),
+        };
+        self.run_demo.set_value(demo);
+        self.run_inputs.set_value(inputs);
         self.run.set(Some(RunView::new(&method)));
         self.active.set(Some(run));
         let request = StartRun {
-            source: RunSource::Task {
-                id: self.task.get_untracked(),
-                seed,
-                style: "human".into(),
-                fps: 5.0,
-            },
-            provider: self.provider.get_untracked(),
+            source,
+            provider,
             method,
             rounds: 1,
             concurrency: 4,
@@ -309,6 +640,16 @@ impl State {
 pub fn App() -> impl IntoView {
     let state = State::new();
     state.connect();
+    state.route();
+    // A shared run's address keeps the stage and the version shown.
+    Effect::new(move |_| {
+        let stage = state.open_stage.get();
+        let v = state.shown_version.get();
+        if state.read_only.with(Option::is_some) {
+            let fragment = Fragment { t: None, stage, v }.to_text();
+            link::replace_url(&format!("{}{}", link::location_path(), fragment));
+        }
+    });
     view! {
         <header class="top">
             <h1>"pddl-art"</h1>
@@ -407,10 +748,46 @@ fn inputs(state: State) -> impl IntoView {
                 }),
                 _ => None,
             }}
+            {move || state.read_only.get().map(|r| view! {
+                <div class="shared-banner" role="note" id="read-only">
+                    <p>
+                        <strong>"Read-only: "</strong>
+                        {format!("{}, replayed from its record", r.origin)}
+                        {r.engine_version.map(|v| format!(" (engine {v})"))}
+                    </p>
+                    <button type="button" id="fork" on:click=move |_| state.fork()>"Open as a new run"</button>
+                </div>
+            })}
+            {move || state.notice.get().map(|n| view! { <p class="problem notice" id="notice" role="status">{n}</p> })}
             <form on:submit=move |ev: leptos::ev::SubmitEvent| {
                 ev.prevent_default();
                 state.start();
             }>
+                <fieldset class="source">
+                    <legend>"Demonstration"</legend>
+                    <label class="choice">
+                        <input
+                            type="radio"
+                            name="source"
+                            id="source-task"
+                            prop:checked=move || state.source_kind.get() == SourceKind::Task
+                            on:change=move |_| state.source_kind.set(SourceKind::Task)
+                        />
+                        "Built-in task"
+                    </label>
+                    <label class="choice">
+                        <input
+                            type="radio"
+                            name="source"
+                            id="source-upload"
+                            prop:checked=move || state.source_kind.get() == SourceKind::Upload
+                            on:change=move |_| state.source_kind.set(SourceKind::Upload)
+                        />
+                        "Your demo"
+                    </label>
+                </fieldset>
+                {move || (state.source_kind.get() == SourceKind::Upload).then(|| upload_zone(state))}
+                <div class="task-inputs" hidden=move || state.source_kind.get() != SourceKind::Task>
                 <label for="task">"Task"</label>
                 <select id="task" on:change=move |ev| state.task.set(event_target_value(&ev))>
                     {move || {
@@ -430,6 +807,7 @@ fn inputs(state: State) -> impl IntoView {
                     }}
                 </select>
                 <p class="hint" id="task-summary">{summary}</p>
+                </div>
                 <label for="seed">"Seed"</label>
                 <input
                     id="seed"
@@ -462,7 +840,127 @@ fn inputs(state: State) -> impl IntoView {
                     </button>
                 </div>
             </form>
+            <div class="open-record">
+                <label for="open-record">"Open a run record (run.json)"</label>
+                <input
+                    id="open-record"
+                    type="file"
+                    accept=".json,application/json"
+                    on:change=move |ev| {
+                        let input: web_sys::HtmlInputElement = event_target(&ev);
+                        if let Some(file) = input.files().and_then(|l| l.item(0)) {
+                            state.open_file(file);
+                        }
+                        input.set_value("");
+                    }
+                />
+            </div>
         </section>
+    }
+}
+
+fn upload_zone(state: State) -> impl IntoView {
+    let over = RwSignal::new(false);
+    // The folder picker's attribute has no typed setter: set it once the input exists.
+    let folder = NodeRef::<leptos::html::Input>::new();
+    Effect::new(move |_| {
+        if let Some(input) = folder.get() {
+            let _ = input.set_attribute("webkitdirectory", "");
+        }
+    });
+    let picked = move |ev: leptos::ev::Event| {
+        let input: web_sys::HtmlInputElement = event_target(&ev);
+        if let Some(list) = input.files() {
+            let files = upload::browser::from_list(&list);
+            input.set_value("");
+            state.take_upload(files);
+        }
+    };
+    let dropped = move |ev: leptos::ev::DragEvent| {
+        ev.prevent_default();
+        over.set(false);
+        let Some(data) = ev.data_transfer() else { return };
+        let entries = upload::browser::drop_entries(&data);
+        state.reading.set(true);
+        leptos::task::spawn_local(async move {
+            match upload::browser::from_drop(entries).await {
+                Ok(files) => state.take_upload(files),
+                Err(message) => {
+                    state.reading.set(false);
+                    state.problem.set(Some(Problem { kind: "Demonstration refused", message }));
+                }
+            }
+        });
+    };
+    let status = move || {
+        if state.reading.get() {
+            "Reading the demo…".to_owned()
+        } else {
+            state.upload_label.get().unwrap_or_else(|| "No demo chosen yet.".into())
+        }
+    };
+    view! {
+        <div
+            class=move || if over.get() { "drop-zone over" } else { "drop-zone" }
+            id="drop-zone"
+            on:dragover=move |ev: leptos::ev::DragEvent| {
+                ev.prevent_default();
+                over.set(true);
+            }
+            on:dragleave=move |_| over.set(false)
+            on:drop=dropped
+        >
+            <p>"Drop a demo folder or its .zip here, or choose one:"</p>
+            <div class="buttons">
+                <label class="button" for="pick-folder">"Folder…"</label>
+                <input id="pick-folder" type="file" class="visually-hidden" multiple node_ref=folder on:change=picked />
+                <label class="button" for="pick-zip">".zip…"</label>
+                <input id="pick-zip" type="file" class="visually-hidden" accept=".zip,application/zip" on:change=picked />
+            </div>
+            <p class="hint" id="upload-status" role="status">{status}</p>
+        </div>
+    }
+}
+
+fn share_row(state: State) -> impl IntoView {
+    let inputs_link = move || {
+        state.finished.track();
+        state
+            .run_inputs
+            .get_value()
+            .filter(|i| share::OFFLINE_PROVIDERS.contains(&i.provider.as_str()))
+            .map(|i| {
+                let href = link::absolute(&format!("/{}", i.to_query()));
+                view! {
+                    <p class="hint">
+                        <a id="inputs-link" href=href.clone()>"Inputs link"</a>
+                        " replays this offline run from its inputs."
+                    </p>
+                }
+            })
+    };
+    view! {
+        <div class="share">
+            <button
+                type="button"
+                id="share"
+                disabled=move || state.share.get() == ShareState::Storing
+                on:click=move |_| state.share_run()
+            >
+                "Share a link"
+            </button>
+            {move || match state.share.get() {
+                ShareState::Idle => None,
+                ShareState::Storing => Some(view! { <p class="hint" role="status">"Storing…"</p> }.into_any()),
+                ShareState::Stored(url) => Some(view! {
+                    <p class="hint" role="status">"Shared: " <a id="share-link" href=url.clone()>{url.clone()}</a></p>
+                }.into_any()),
+                ShareState::Failed(message) => Some(view! {
+                    <p class="problem" role="alert" id="share-problem">{message}</p>
+                }.into_any()),
+            }}
+            {inputs_link}
+        </div>
     }
 }
 
@@ -488,12 +986,21 @@ fn stages(state: State) -> impl IntoView {
                             .flat_map(|r| r.stages.iter())
                             .map(|s| {
                                 let word = s.state.word();
+                                let id = s.id.clone();
+                                let id_open = s.id.clone();
+                                let open = move || state.open_stage.get().as_deref() == Some(id_open.as_str());
+                                let pressed = open.clone();
                                 view! {
-                                    <li class=format!("stage {word}") data-stage=s.id.clone() data-state=word>
-                                        <div class="stage-head">
+                                    <li class=format!("stage {word}") class:open=open data-stage=s.id.clone() data-state=word>
+                                        <button
+                                            type="button"
+                                            class="stage-head"
+                                            aria-pressed=move || if pressed() { "true" } else { "false" }
+                                            on:click=move |_| state.open_stage.set(Some(id.clone()))
+                                        >
                                             <span class="stage-name">{s.label()}</span>
                                             <span class="badge">{word}</span>
-                                        </div>
+                                        </button>
                                         <ul class="details">
                                             {s.details.iter().map(|d| view! {
                                                 <li>
@@ -545,12 +1052,10 @@ fn result(state: State) -> impl IntoView {
                         {(!f.result.not_run.is_empty()).then(|| view! {
                             <p class="problem notice">{format!("Not checked: {}", f.result.not_run.join("; "))}</p>
                         })}
+                        {share_row(state)}
                         <h3 id="plan-title">{format!("Plan ({steps} step{})", if steps == 1 { "" } else { "s" })}</h3>
                         <pre id="plan" aria-labelledby="plan-title" tabindex="0">{f.result.plan_text()}</pre>
-                        <h3 id="domain-title">"domain.pddl"</h3>
-                        <pre id="domain" aria-labelledby="domain-title" tabindex="0">{f.result.domain}</pre>
-                        <h3 id="problem-title">"problem.pddl"</h3>
-                        <pre id="problem-pddl" aria-labelledby="problem-title" tabindex="0">{f.result.problem}</pre>
+                        {pddl_view::versions_view(state.versions, state.shown_version, f.result.clone())}
                     }
                     .into_any()
                 }
