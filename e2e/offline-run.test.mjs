@@ -6,128 +6,37 @@
 //   E2E_SCREENSHOTS=/tmp/shots node --test e2e/   also saves screenshots there
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdtemp, mkdir, rm } from 'node:fs/promises';
-import { existsSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
-
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const proxyBin = process.env.PDDL_ART_PROXY ?? path.join(root, 'target/release/pddl-art-proxy');
-const dist = process.env.PDDL_ART_DIST ?? path.join(root, 'dist');
-const shots = process.env.E2E_SCREENSHOTS;
-const PDDL_ART_STAGES = [
-  'generate',
-  'syntax',
-  'feasibility',
-  'initial_state',
-  'plan_semantics',
-  'execution',
-  'cross_validation',
-];
+import {
+  PDDL_ART_STAGES,
+  choose,
+  cleanup,
+  launch,
+  openApp as open,
+  runToTheEnd,
+  scratch,
+  shot,
+  stageStates,
+  startProxy,
+} from './harness.mjs';
 
 let proxy;
 let base;
-let profile;
+let dir;
 let context;
 
-function startProxy() {
-  return new Promise((resolve, reject) => {
-    const child = spawn(proxyBin, ['--listen', '127.0.0.1:0', '--app-dir', dist], {
-      stdio: ['ignore', 'pipe', 'pipe'],
-    });
-    let out = '';
-    let err = '';
-    const timer = setTimeout(() => reject(new Error(`the proxy did not start:\n${out}\n${err}`)), 15000);
-    child.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = out.match(/listening on (http:\/\/127\.0\.0\.1:\d+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ child, url: m[1] });
-      }
-    });
-    child.stderr.on('data', (chunk) => {
-      err += chunk;
-    });
-    child.on('exit', (code) => {
-      clearTimeout(timer);
-      reject(new Error(`the proxy exited (${code}):\n${out}\n${err}`));
-    });
-  });
-}
-
 before(async () => {
-  assert.ok(existsSync(path.join(dist, 'index.html')), 'dist/ is missing: run app/build.sh');
-  assert.ok(existsSync(proxyBin), `${proxyBin} is missing: cargo build --release -p pddl-art-proxy`);
-  ({ child: proxy, url: base } = await startProxy());
-  profile = await mkdtemp(path.join(tmpdir(), 'pddl-art-e2e-'));
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
-    headless: true,
-    viewport: { width: 1280, height: 800 },
-    args: [
-      '--no-sandbox',
-      '--disable-gpu',
-      '--disable-quic',
-      '--no-first-run',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--disable-sync',
-    ],
-  });
-  if (shots) await mkdir(shots, { recursive: true });
+  dir = await scratch('pddl-art-e2e-');
+  ({ child: proxy, url: base } = await startProxy(dir));
+  context = await launch(`${dir}/profile`);
 });
 
 after(async () => {
   await context?.close();
   proxy?.kill();
-  if (profile) await rm(profile, { recursive: true, force: true });
+  await cleanup(dir);
 });
 
-/** A fresh page whose console errors and page errors are collected. */
-async function openApp() {
-  const page = await context.newPage();
-  const problems = [];
-  page.on('console', (msg) => {
-    if (msg.type() === 'error') problems.push(`console error: ${msg.text()}`);
-  });
-  page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
-  page.on('worker', (worker) => {
-    worker.on('console', (msg) => {
-      if (msg.type() === 'error') problems.push(`worker console error: ${msg.text()}`);
-    });
-  });
-  await page.goto(base, { waitUntil: 'domcontentloaded' });
-  return { page, problems };
-}
-
-async function shot(page, name) {
-  if (shots) await page.screenshot({ path: path.join(shots, `${name}.png`), fullPage: true });
-}
-
-/** Waits for the worker's Ready and the task list, then fills the inputs. */
-async function choose(page, { task, seed, provider, method }) {
-  await page.locator('#start:enabled').waitFor({ timeout: 20000 });
-  await page.locator(`#task option[value="${task}"]`).waitFor({ state: 'attached' });
-  await page.selectOption('#task', task);
-  await page.fill('#seed', String(seed));
-  await page.selectOption('#provider', provider);
-  await page.selectOption('#method', method);
-}
-
-async function runToTheEnd(page) {
-  await page.click('#start');
-  await page.locator('#plan').waitFor({ timeout: 90000 });
-}
-
-async function stageStates(page) {
-  return page.$$eval('li[data-stage]', (items) =>
-    Object.fromEntries(items.map((li) => [li.dataset.stage, li.dataset.state])),
-  );
-}
+const openApp = () => open(context, base);
 
 test('offline PDDL-ART run on check-oil shows every stage, the final PDDL and a 5-step plan', async () => {
   const started = Date.now();

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Builds the app (app/build.sh) and the proxy, installs the e2e's npm dependencies if they
-# are missing, and runs the browser tests (headless Debian Chromium at /usr/bin/chromium,
+# Builds the app (app/build.sh), the proxy and the CLI (debug: it records the demos the
+# upload tests use; CI's native tests have built it already), installs the e2e's npm
+# dependencies if they are missing, and runs the browser tests (headless Debian Chromium at /usr/bin/chromium,
 # or $CHROMIUM). Extra arguments go to `node --test` (e.g. --test-name-pattern=mistakes).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -9,6 +10,7 @@ export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
 
 app/build.sh
 cargo build --release -p pddl-art-proxy
+cargo build -p pddl-art-cli
 
 cd e2e
 if [[ ! -d node_modules/playwright-core ]]; then

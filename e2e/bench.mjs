@@ -1,0 +1,79 @@
+// The app's budgets, measured in headless Chromium against the proxy serving dist/, printed
+// as a table (issue 11's budgets). Run after app/build.sh and the proxy's release build:
+//
+//   node e2e/bench.mjs            (or e2e/run.sh's build first, then this)
+//
+// Sizes are dist/'s gzip files; times come from the page's performance marks
+// (pddl-art:controls-ready, :worker-ready, :run-start, :run-finished) and paint entries.
+import { readdir, stat } from 'node:fs/promises';
+import path from 'node:path';
+import { cleanup, launch, openApp, root, scratch, startProxy } from './harness.mjs';
+
+const dist = process.env.PDDL_ART_DIST ?? path.join(root, 'dist');
+const rows = [];
+const row = (what, value, budget, ok) => rows.push({ what, value, budget, ok: ok ? 'yes' : 'NO' });
+
+const files = await readdir(dist);
+const gz = async (match) => {
+  let total = 0;
+  for (const f of files.filter((f) => f.endsWith('.gz') && match(f.slice(0, -3)))) {
+    total += (await stat(path.join(dist, f))).size;
+  }
+  return total;
+};
+const kb = (b) => `${(b / 1024).toFixed(0)} kB`;
+const page = await gz((f) => f.startsWith('app_bg') && f.endsWith('.wasm'));
+const worker = await gz((f) => f.startsWith('pddl_art_web_bg') && f.endsWith('.wasm'));
+const text = await gz((f) => /\.(js|css|html)$/.test(f));
+row('page wasm (gzip)', kb(page), '<= 1536 kB', page <= 1.5 * 1024 * 1024);
+row('worker wasm (gzip)', kb(worker), '<= 1536 kB', worker <= 1.5 * 1024 * 1024);
+row('JS + CSS + HTML (gzip)', kb(text), '<= 120 kB', text <= 120 * 1024);
+
+const dir = await scratch('pddl-art-bench-');
+const { child, url } = await startProxy(dir);
+const context = await launch(path.join(dir, 'profile'));
+try {
+  const { page: p, problems } = await openApp(context, url);
+  await p.locator('#start:enabled').waitFor({ timeout: 30000 });
+  const marks = await p.evaluate(() => {
+    const m = Object.fromEntries(performance.getEntriesByType('mark').map((e) => [e.name, e.startTime]));
+    const paint = performance.getEntriesByType('paint').find((e) => e.name === 'first-contentful-paint');
+    return { ...m, fcp: paint?.startTime };
+  });
+  const ms = (v) => (v === undefined ? 'n/a' : `${Math.round(v)} ms`);
+  row('first contentful paint', ms(marks.fcp), '<= 300 ms', marks.fcp <= 300);
+  const controls = marks['pddl-art:controls-ready'];
+  row('controls usable', ms(controls), '<= 1500 ms', controls <= 1500);
+  const ready = marks['pddl-art:worker-ready'];
+  row('worker ready', ms(ready), '<= 2000 ms', ready <= 2000);
+
+  await p.selectOption('#task', 'cooking-prep-2');
+  await p.click('#start');
+  await p.locator('#plan').waitFor({ timeout: 120000 });
+  const run = await p.evaluate(() => {
+    const of = (n) => performance.getEntriesByName(n).at(-1)?.startTime;
+    return of('pddl-art:run-finished') - of('pddl-art:run-start');
+  });
+  row('offline PDDL-ART run of cooking prep II', ms(run), '<= 3000 ms', run <= 3000);
+
+  await p.click('#start');
+  await p.locator('li[data-state="running"]').first().waitFor({ timeout: 30000 });
+  const t0 = Date.now();
+  await p.click('#cancel');
+  await p.locator('#start:enabled').waitFor({ timeout: 20000 });
+  const cancel = Date.now() - t0;
+  row('cancel acknowledged (Start usable again)', `${cancel} ms`, '<= 500 ms', cancel <= 500);
+  if (problems.length) console.error(problems.join('\n'));
+} finally {
+  await context.close();
+  child.kill();
+  await cleanup(dir);
+}
+
+const head = { what: 'budget', value: 'measured', budget: 'target', ok: 'met' };
+const cols = Object.keys(head);
+const width = (k) => Math.max(head[k].length, ...rows.map((r) => String(r[k]).length));
+const line = (r) => `| ${cols.map((c) => String(r[c]).padEnd(width(c))).join(' | ')} |`;
+console.log(line(head));
+console.log(`|${cols.map((c) => '-'.repeat(width(c) + 2)).join('|')}|`);
+for (const r of rows) console.log(line(r));
