@@ -221,6 +221,7 @@ impl State {
             FromWorker::Progress { .. }
             | FromWorker::Event { .. }
             | FromWorker::Finished { .. }
+            | FromWorker::Tracks { .. }
             | FromWorker::Failed { .. } => {}
         }
     }

@@ -46,6 +46,14 @@ pub enum FromWorker {
         /// The run record, as `pddl-art run` writes it.
         record: serde_json::Value,
     },
+    /// What the 3D view draws of a run: the demonstration and the final plan's execution,
+    /// sent after the run's record ([`FromWorker::Finished`]).
+    Tracks {
+        /// The run.
+        run: u64,
+        /// The tracks and the plan's steps on them.
+        tracks: Box<crate::Tracks>,
+    },
     /// The run could not be done (bad input, a provider that cannot run, a cancelled run).
     Failed {
         /// The run.

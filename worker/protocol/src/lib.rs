@@ -6,18 +6,22 @@
 //! [`FromWorker::Ready`] only if both match its own ([`check_hello`]), and otherwise
 //! [`FromWorker::Refused`], so a cached stale worker never pairs with a new page.
 //!
-//! This crate depends on serde only: the page links it without the engine (no parser,
-//! planner or physics). What the engine produces travels as data: run records and events in
-//! their JSON form (the record format the CLI writes), progress as small typed values.
+//! This crate depends on serde and `scene` (drawable data, scalar maths) only: the page links
+//! it without the engine (no parser, planner or physics). What the engine produces travels
+//! as data: run records and events in their JSON form (the record format the CLI writes),
+//! progress as small typed values, and the motions the 3D view draws as [`Tracks`] (poses,
+//! never physics).
 
 mod from_worker;
 mod to_worker;
+pub mod track;
 
 pub use from_worker::{FailureKind, FromWorker, RunProgress, TaskSummary};
 pub use to_worker::{DemoFileBytes, Draft, RunSource, StartRun, ToWorker};
+pub use track::{StepSpan, Track, Tracks};
 
 /// The protocol's version: a message layout change increments it.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Why a page's hello was refused.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -147,6 +151,47 @@ mod tests {
         let progress =
             FromWorker::Progress { run: 7, progress: RunProgress::Rendering { done: 2, total: 9 } };
         assert_eq!(FromWorker::from_json(&progress.to_json()).unwrap(), progress);
+    }
+
+    #[test]
+    fn tracks_round_trip_as_json() {
+        let mut track = Track::builder();
+        let cup = scene::Primitive::new(
+            scene::Shape::Sphere { radius_m: 0.05 },
+            scene::Pose::from_translation([0.1, 0.2, 0.3]),
+            [0.9, 0.1, 0.1],
+        )
+        .with_label("cup");
+        track.push(0, 0.0, [0.0; 3], vec![cup.clone()]);
+        track.push(2, 0.1, [0.0, 0.0, 0.1], vec![cup]);
+        let tracks = FromWorker::Tracks {
+            run: 4,
+            tracks: Box::new(Tracks {
+                camera: scene::Camera::look_at(
+                    [2.0, 0.0, 1.0],
+                    [0.0; 3],
+                    [0.0, 0.0, 1.0],
+                    0.8,
+                    64,
+                    48,
+                ),
+                demo: Some(track.finish(&[2])),
+                execution: None,
+                steps: vec![StepSpan {
+                    step: "(grasp cup)".into(),
+                    demo: Some([0, 1]),
+                    execution: None,
+                }],
+                notes: vec!["the run has no plan".into()],
+            }),
+        };
+        let text = tracks.to_json();
+        assert!(text.starts_with(r#"{"tracks":{"run":4,"tracks":{"camera":"#), "{text}");
+        assert!(
+            !text.contains("\"execution\""),
+            "absent tracks and intervals are left out: {text}"
+        );
+        assert_eq!(FromWorker::from_json(&text).unwrap(), tracks);
     }
 
     #[test]
