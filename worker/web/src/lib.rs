@@ -5,6 +5,7 @@
 //! expansion budget (a Web Worker is stopped from outside by terminating it).
 
 pub mod session;
+pub mod tracks;
 
 use pddl::Input;
 use planner::report::PlanReport;

@@ -1,8 +1,8 @@
 //! The engine's side of the page–worker protocol ([`protocol`]): a [`Session`] reads the
 //! page's messages, answers the hello, lists the built-in tasks, and runs the engine
 //! ([`engine::run`]) with progress and events posted as they happen, one cancel token per
-//! run. The JavaScript glue of the dedicated worker (`WorkerSession` in `lib.rs`) only
-//! moves text in and out.
+//! run; after a run's record, the [`protocol::Tracks`] its 3D view draws. The JavaScript
+//! glue of the dedicated worker (`WorkerSession` in `lib.rs`) only moves text in and out.
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -122,19 +122,33 @@ impl Session {
             let result =
                 engine::run(&request, None, ProviderInputs::default(), &mut sink, &cancel).await;
             session.state.borrow_mut().runs.remove(&run);
-            post(match result {
-                Ok(output) => match serde_json::to_value(&output.record) {
-                    Ok(record) => FromWorker::Finished { run, record },
-                    Err(e) => FromWorker::Failed {
+            let output = match result {
+                Ok(output) => output,
+                Err(e) => {
+                    post(FromWorker::Failed {
+                        run,
+                        kind: failure_kind(&e),
+                        message: e.to_string(),
+                    });
+                    return;
+                }
+            };
+            match serde_json::to_value(&output.record) {
+                Ok(record) => post(FromWorker::Finished { run, record }),
+                Err(e) => {
+                    post(FromWorker::Failed {
                         run,
                         kind: FailureKind::Internal,
                         message: format!("the run record cannot be written: {e}"),
-                    },
-                },
-                Err(e) => {
-                    FromWorker::Failed { run, kind: failure_kind(&e), message: e.to_string() }
+                    });
+                    return;
                 }
-            });
+            }
+            // What the page's 3D view draws, after the result (it takes an execution).
+            let loaded = &output.loaded;
+            let tracks =
+                crate::tracks::tracks(&output.record, &loaded.demo, loaded.scenario.as_ref());
+            post(FromWorker::Tracks { run, tracks: Box::new(tracks) });
         }))
     }
 
@@ -305,11 +319,31 @@ mod tests {
                 if method == "pddl-art"
         )));
         assert!(seen.iter().filter(|m| matches!(m, FromWorker::Event { run: 3, .. })).count() > 5);
-        let Some(FromWorker::Finished { run: 3, record }) = seen.last() else {
+        let [.., FromWorker::Finished { run: 3, record }, FromWorker::Tracks { run: 3, tracks }] =
+            &seen[..]
+        else {
             panic!("{:?}", seen.last())
         };
         let plan = record["result"]["plan"].as_array().expect("a plan in the record");
         assert_eq!(plan.len(), 5, "{plan:?}");
+        // The 3D view's tracks: the demo at most 15 frames a second, the plan executed, and
+        // every step with its interval on both.
+        let demo = tracks.demo.as_ref().expect("a demo track");
+        let execution = tracks.execution.as_ref().expect("an execution track");
+        let duration = demo.duration_s();
+        assert!(
+            demo.len() as f32 <= duration * 15.0 + 2.0,
+            "{} frames in {duration} s",
+            demo.len()
+        );
+        assert!(demo.len() as f32 >= duration * 14.0, "{} frames in {duration} s", demo.len());
+        assert!(!demo.keyframes.is_empty() && demo.ee_path_m.len() == demo.len());
+        assert!(execution.len() > 10 && demo.primitives(demo.len() - 1).is_some());
+        assert!(execution.primitives(execution.len() - 1).is_some());
+        assert_eq!(tracks.steps.len(), 5);
+        assert!(tracks.steps.iter().all(|s| s.execution.is_some()), "{:?}", tracks.steps);
+        assert!(tracks.steps.iter().all(|s| s.demo.is_some()), "{:?}", tracks.steps);
+        assert!(tracks.notes.is_empty(), "{:?}", tracks.notes);
     }
 
     #[test]
