@@ -1,10 +1,20 @@
 //! The pddl-art browser page (leptos CSR), mounted from the repository's `index.html` by
-//! app/build.sh's output. It links [`protocol`] only; the engine runs in the Web Worker
-//! (`app/worker.js` over `worker/web`).
+//! app/build.sh's output. It links [`protocol`], `scene` and `render` (the 3D view on a
+//! WebGL2 canvas) only; the engine runs in the Web Worker (`app/worker.js` over
+//! `worker/web`), and frames' poses travel as data.
 
 mod link;
 mod model;
+// Natively the page only compiles, and the 3D view's drawing path (the camera control, the
+// scene it composes) is the browser's alone: it would read as dead code there.
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+mod orbit;
 mod page;
+mod playback;
+mod timeline;
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+mod view3d;
+mod viewer;
 
 #[cfg(target_arch = "wasm32")]
 fn main() {

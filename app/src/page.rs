@@ -8,6 +8,7 @@ use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSu
 
 use crate::link::{self, Incoming, Link};
 use crate::model::{RunResult, RunView};
+use crate::viewer::{Viewer, ViewerPanel};
 
 /// The worker's script, beside index.html.
 const WORKER_URL: &str = "./worker.js";
@@ -64,6 +65,8 @@ struct State {
     finished: RwSignal<Option<Finished>>,
     problem: RwSignal<Option<Problem>>,
     link: StoredValue<Option<Link>, LocalStorage>,
+    /// The 3D view's and timeline's state (the selected step is `viewer.selected`).
+    viewer: Viewer,
 }
 
 fn kind_word(kind: FailureKind) -> &'static str {
@@ -107,6 +110,7 @@ impl State {
             finished: RwSignal::new(None),
             problem: RwSignal::new(None),
             link: StoredValue::new_local(None),
+            viewer: Viewer::new(),
         }
     }
 
@@ -208,6 +212,11 @@ impl State {
                 self.end_run(None);
                 link::mark("pddl-art:run-finished");
             }
+            // After the record: the latest run's tracks, for the 3D view.
+            FromWorker::Tracks { run, tracks } if run + 1 == self.next_run.get_untracked() => {
+                self.viewer.load(*tracks);
+                link::mark("pddl-art:tracks");
+            }
             FromWorker::Failed { run, kind, message } if self.mine(run) || run == 0 => {
                 self.end_run(Some(Problem { kind: kind_word(kind), message }));
             }
@@ -262,6 +271,7 @@ impl State {
         self.problem.set(None);
         self.notes.set(Vec::new());
         self.run.set(Some(RunView::new(&method)));
+        self.viewer.clear();
         self.active.set(Some(run));
         let request = StartRun {
             source: RunSource::Task {
@@ -365,7 +375,7 @@ fn workspace(state: State) -> impl IntoView {
             {stages(state)}
             <section class="panel view" aria-labelledby="view-title">
                 <h2 id="view-title">"3D view"</h2>
-                <p class="placeholder">"The robot, the demonstration and the timeline will appear here."</p>
+                <ViewerPanel viewer=state.viewer />
             </section>
             {result(state)}
         </main>

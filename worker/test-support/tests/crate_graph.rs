@@ -131,6 +131,9 @@ fn forbidden_reaches_do_not_exist() {
         // The page draws scenes without linking the physics.
         ("render", &["sim", "pddl", "planner"]),
         ("scene", &["sim", "render"]),
+        // The page (and the messages it reads) link no engine, parser, planner or physics.
+        ("protocol", &["sim", "render", "engine", "pipeline", "pddl", "planner"]),
+        ("app", &["sim", "engine", "pipeline", "pddl", "planner", "demo", "dtw"]),
         // The engine has no edge above it.
         ("engine", &["render", "vlm-http"]),
     ];
