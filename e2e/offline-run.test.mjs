@@ -76,6 +76,8 @@ before(async () => {
       '--disable-background-networking',
       '--disable-component-update',
       '--disable-sync',
+      // The page's 3D view starts WebGL2 on every load (SwiftShader here).
+      '--enable-unsafe-swiftshader',
     ],
   });
   if (shots) await mkdir(shots, { recursive: true });
