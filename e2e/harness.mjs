@@ -34,6 +34,8 @@ export const CHROMIUM_ARGS = [
   '--disable-background-networking',
   '--disable-component-update',
   '--disable-sync',
+  // The page's 3D view starts WebGL2 on every load (SwiftShader here).
+  '--enable-unsafe-swiftshader',
 ];
 
 /** A folder under the system's temporary folder, removed by `cleanup`. */

@@ -13,6 +13,7 @@ use crate::pddl_view;
 use crate::share::{self, Fragment, Inputs, Shared};
 use crate::upload::{self, Upload};
 use crate::versions::{self, PddlVersion};
+use crate::viewer::{Viewer, ViewerPanel};
 
 /// The worker's script, beside index.html at the site's root (root-absolute, as every path
 /// of the page is: the page is also served at `/r/ID`).
@@ -126,6 +127,8 @@ pub(crate) struct State {
     /// Inputs from the page's link, started once the worker is ready.
     pending: StoredValue<Option<Inputs>>,
     link: StoredValue<Option<Link>, LocalStorage>,
+    /// The 3D view's and timeline's state (the selected step is `viewer.selected`).
+    viewer: Viewer,
 }
 
 /// The most of an uploaded demo a share keeps (a larger one is shared as its record only).
@@ -197,6 +200,7 @@ impl State {
             read_only: RwSignal::new(None),
             pending: StoredValue::new(None),
             link: StoredValue::new_local(None),
+            viewer: Viewer::new(),
         }
     }
 
@@ -299,6 +303,15 @@ impl State {
                 self.end_run(None);
                 link::mark("pddl-art:run-finished");
             }
+            // After the record: the latest run's tracks, for the 3D view (unless a shared
+            // run or a record has been opened since).
+            FromWorker::Tracks { run, tracks }
+                if run + 1 == self.next_run.get_untracked()
+                    && self.read_only.with_untracked(Option::is_none) =>
+            {
+                self.viewer.load(*tracks);
+                link::mark("pddl-art:tracks");
+            }
             FromWorker::Failed { run, kind, message } if self.mine(run) || run == 0 => {
                 self.end_run(Some(Problem { kind: kind_word(kind), message }));
             }
@@ -312,6 +325,7 @@ impl State {
             FromWorker::Progress { .. }
             | FromWorker::Event { .. }
             | FromWorker::Finished { .. }
+            | FromWorker::Tracks { .. }
             | FromWorker::Failed { .. } => {}
         }
     }
@@ -337,6 +351,7 @@ impl State {
         self.record.set_value(None);
         self.share.set(ShareState::Idle);
         self.read_only.set(None);
+        self.viewer.clear();
     }
 
     /// Shows a finished run's record: its files, downloads and versions.
@@ -705,7 +720,7 @@ fn workspace(state: State) -> impl IntoView {
             {stages(state)}
             <section class="panel view" aria-labelledby="view-title">
                 <h2 id="view-title">"3D view"</h2>
-                <p class="placeholder">"The robot, the demonstration and the timeline will appear here."</p>
+                <ViewerPanel viewer=state.viewer />
             </section>
             {result(state)}
         </main>
