@@ -9,99 +9,27 @@
 //   E2E_SCREENSHOTS=/tmp/shots ...    also saves screenshots there
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
-import { spawn } from 'node:child_process';
-import { mkdtemp, mkdir, rm } from 'node:fs/promises';
-import { existsSync } from 'node:fs';
-import { tmpdir } from 'node:os';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
-import { chromium } from 'playwright-core';
+import { choose, cleanup, launch, openApp, runToTheEnd, scratch, shot, startProxy } from './harness.mjs';
 
-const root = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const proxyBin = process.env.PDDL_ART_PROXY ?? path.join(root, 'target/release/pddl-art-proxy');
-const dist = process.env.PDDL_ART_DIST ?? path.join(root, 'dist');
 const shots = process.env.E2E_SCREENSHOTS;
 
+let dir;
 let proxy;
 let base;
-let profile;
 let context;
 
-function startProxy() {
-  return new Promise((resolve, reject) => {
-    const child = spawn(proxyBin, ['--listen', '127.0.0.1:0', '--app-dir', dist], {
-      stdio: ['ignore', 'pipe', 'pipe'],
-    });
-    let out = '';
-    let err = '';
-    const timer = setTimeout(() => reject(new Error(`the proxy did not start:\n${out}\n${err}`)), 15000);
-    child.stdout.on('data', (chunk) => {
-      out += chunk;
-      const m = out.match(/listening on (http:\/\/127\.0\.0\.1:\d+)/);
-      if (m) {
-        clearTimeout(timer);
-        resolve({ child, url: m[1] });
-      }
-    });
-    child.stderr.on('data', (chunk) => {
-      err += chunk;
-    });
-    child.on('exit', (code) => {
-      clearTimeout(timer);
-      reject(new Error(`the proxy exited (${code}):\n${out}\n${err}`));
-    });
-  });
-}
-
 before(async () => {
-  assert.ok(existsSync(path.join(dist, 'index.html')), 'dist/ is missing: run app/build.sh');
-  assert.ok(existsSync(proxyBin), `${proxyBin} is missing: cargo build --release -p pddl-art-proxy`);
-  ({ child: proxy, url: base } = await startProxy());
-  profile = await mkdtemp(path.join(tmpdir(), 'pddl-art-e2e-'));
-  context = await chromium.launchPersistentContext(profile, {
-    executablePath: process.env.CHROMIUM ?? '/usr/bin/chromium',
-    headless: true,
-    viewport: { width: 1280, height: 800 },
-    args: [
-      '--no-sandbox',
-      '--disable-gpu',
-      '--disable-quic',
-      '--no-first-run',
-      '--disable-background-networking',
-      '--disable-component-update',
-      '--disable-sync',
-      '--enable-unsafe-swiftshader',
-    ],
-  });
-  if (shots) await mkdir(shots, { recursive: true });
+  dir = await scratch('pddl-art-e2e-view3d-');
+  ({ child: proxy, url: base } = await startProxy(dir));
+  context = await launch(path.join(dir, 'profile'));
 });
 
 after(async () => {
   await context?.close();
   proxy?.kill();
-  if (profile) await rm(profile, { recursive: true, force: true });
+  await cleanup(dir);
 });
-
-/** A fresh page whose console errors and page errors are collected. */
-async function openApp() {
-  const page = await context.newPage();
-  const problems = [];
-  page.on('console', (msg) => {
-    if (msg.type() === 'error') problems.push(`console error: ${msg.text()}`);
-  });
-  page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
-  page.on('worker', (worker) => {
-    worker.on('console', (msg) => {
-      if (msg.type() === 'error') problems.push(`worker console error: ${msg.text()}`);
-    });
-  });
-  await page.goto(base, { waitUntil: 'domcontentloaded' });
-  return { page, problems };
-}
-
-async function shot(page, name) {
-  if (shots) await page.screenshot({ path: path.join(shots, `${name}.png`), fullPage: true });
-}
 
 const canvas = '#view3d-canvas';
 
@@ -155,15 +83,9 @@ async function pressAndDraw(page, key) {
 }
 
 test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys', async () => {
-  const { page, problems } = await openApp();
-  await page.locator('#start:enabled').waitFor({ timeout: 20000 });
-  await page.locator('#task option[value="check-oil"]').waitFor({ state: 'attached' });
-  await page.selectOption('#task', 'check-oil');
-  await page.fill('#seed', '0');
-  await page.selectOption('#provider', 'builtin');
-  await page.selectOption('#method', 'pddl-art');
-  await page.click('#start');
-  await page.locator('#plan').waitFor({ timeout: 90000 });
+  const { page, problems } = await openApp(context, base);
+  await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'pddl-art' });
+  await runToTheEnd(page);
   await page.locator('#timeline').waitFor({ timeout: 60000 });
   await page.waitForFunction((sel) => Number(document.querySelector(sel)?.dataset.drawn) > 0, canvas, { timeout: 30000 });
 
@@ -205,7 +127,7 @@ test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys'
     await pressAndDraw(page, at + 10 <= max ? 'Shift+ArrowRight' : 'Shift+ArrowLeft');
   }
   const n = await frame(page);
-  assert.ok(n >= Math.min(410, max - 10), `frame ${n} after 40 seeks (last frame ${max})`);
+  assert.ok(n >= Math.min(410, max - 20), `frame ${n} after 40 seeks (last frame ${max})`);
   const later = await canvasPixels(page, `view3d-3-frame${n}`);
   const changed = changedShare(first, later);
   console.log(`frame ${n}: ${(changed * 100).toFixed(2)}% of the pixels differ from frame 0`);

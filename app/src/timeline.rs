@@ -109,25 +109,25 @@ fn controls(viewer: Viewer) -> impl IntoView {
         <div class="timeline-controls" role="toolbar" aria-label="Playback">
             <button type="button" id="tl-previous-action" title="Previous action ([)"
                 aria-label="Previous action" on:click=move |_| viewer.select_neighbour(false)>
-                "⏮"
+                "« Action"
             </button>
             <button type="button" id="tl-back" title="Back one frame (Left; Shift: 10)"
                 aria-label="Back one frame" on:click=move |_| viewer.apply(playback::KeyAction::Step(-1))>
-                "◀"
+                "‹ Frame"
             </button>
             <button type="button" id="tl-play" title="Play or pause (Space)"
                 aria-label=move || if viewer.playing.get() { "Pause" } else { "Play" }
                 aria-pressed=move || viewer.playing.get().to_string()
                 on:click=move |_| viewer.toggle_play()>
-                {move || if viewer.playing.get() { "❚❚" } else { "▶" }}
+                {move || if viewer.playing.get() { "Pause" } else { "Play" }}
             </button>
             <button type="button" id="tl-forward" title="Forward one frame (Right; Shift: 10)"
                 aria-label="Forward one frame" on:click=move |_| viewer.apply(playback::KeyAction::Step(1))>
-                "▶▶"
+                "Frame ›"
             </button>
             <button type="button" id="tl-next-action" title="Next action (])"
                 aria-label="Next action" on:click=move |_| viewer.select_neighbour(true)>
-                "⏭"
+                "Action »"
             </button>
             <label class="inline">
                 "Speed "
