@@ -53,7 +53,7 @@ test('offline PDDL-ART run on check-oil shows every stage, the final PDDL and a 
   for (const stage of PDDL_ART_STAGES) {
     assert.equal(states[stage], 'passed', `${stage}: ${states[stage]}`);
   }
-  const plan = (await page.textContent('#plan')).trim().split('\n');
+  const plan = await page.$$eval('#plan li', (items) => items.map((li) => li.textContent.trim()));
   assert.equal(plan.length, 5, plan.join('\n'));
   assert.equal(plan[0], '(move_to dipstick)');
   assert.match(await page.textContent('#domain'), /^\(define \(domain check-oil\)/);
@@ -127,7 +127,7 @@ test('cancel mid-run returns to idle, and the next run works', async () => {
   assert.equal(await page.locator('#plan').count(), 0);
   await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'pddl-art' });
   await runToTheEnd(page);
-  assert.equal((await page.textContent('#plan')).trim().split('\n').length, 5);
+  assert.equal(await page.locator('#plan li').count(), 5);
   assert.deepEqual(problems, []);
   console.log(`cancel to idle (Start enabled again): ${idle} ms`);
   await page.close();

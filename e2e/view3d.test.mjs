@@ -167,6 +167,21 @@ test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys'
   await pressAndDraw(page, 'ArrowRight');
   await canvasPixels(page, 'view3d-4-selected');
 
+  // Selection is one thing: a plan step chosen in the plan is selected in the stages, the
+  // predicate table and the timeline; chosen in the table, everywhere again.
+  await page.click('#plan li:nth-child(3) .step-link');
+  assert.equal(await selected(), '2');
+  assert.equal(await page.getAttribute('#plan li:nth-child(3) .step-link', 'aria-pressed'), 'true');
+  assert.equal(await page.locator('li[data-stage="cross_validation"] .step-link.selected').count(), 1);
+  assert.equal(await page.locator('#predicates tbody.selected').getAttribute('data-step'), '2');
+  const rows = await page.locator('#predicates tbody[data-step="2"] tr').count();
+  assert.ok(rows >= 2, `step 3 has ${rows} predicate rows`);
+  assert.match(await page.textContent('#predicates tbody[data-step="2"]'), /\(pull_out dipstick\).*same on both/s);
+  await page.click('#predicates tbody[data-step="0"] .step-link');
+  assert.equal(await selected(), '0');
+  assert.equal(await page.getAttribute('#plan li:nth-child(1) .step-link', 'aria-pressed'), 'true');
+  await shot(page, 'view3d-4b-selected-everywhere');
+
   // The execution lane: click into it.
   const lane = page.locator('.lane[data-lane="execution"] .lane-body');
   const box = await lane.boundingBox();

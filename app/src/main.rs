@@ -13,6 +13,7 @@ mod orbit;
 mod page;
 mod pddl_view;
 mod playback;
+mod predicates;
 mod share;
 mod timeline;
 mod upload;

@@ -55,17 +55,25 @@ pub struct Detail {
     pub line: String,
     /// Preformatted text under it.
     pub block: Option<String>,
+    /// The plan step it is about, from 1 (choosing the line selects the step).
+    pub step: Option<usize>,
+}
+
+impl Detail {
+    fn of_step(step: u64, line: String) -> Detail {
+        Detail { line, block: None, step: usize::try_from(step).ok().filter(|&s| s > 0) }
+    }
 }
 
 impl From<String> for Detail {
     fn from(line: String) -> Detail {
-        Detail { line, block: None }
+        Detail { line, block: None, step: None }
     }
 }
 
 impl From<&str> for Detail {
     fn from(line: &str) -> Detail {
-        Detail { line: line.to_owned(), block: None }
+        Detail { line: line.to_owned(), block: None, step: None }
     }
 }
 
@@ -242,7 +250,7 @@ impl RunView {
                     .unwrap_or_default();
                 let check = v["corrects"].as_str().map(str::to_owned);
                 let block = (!diff.is_empty()).then(|| diff.trim_end().to_owned());
-                self.note(check.as_deref(), Detail { line, block });
+                self.note(check.as_deref(), Detail { line, block, step: None });
             }
             "syntax" => {
                 let report = &event["report"];
@@ -259,7 +267,7 @@ impl RunView {
                 );
                 let rendered = text(&report["rendered"]).trim_end();
                 let block = (!rendered.is_empty()).then(|| rendered.to_owned());
-                self.note(Some("syntax"), Detail { line, block });
+                self.note(Some("syntax"), Detail { line, block, step: None });
             }
             "planner" => {
                 let report = &event["report"];
@@ -293,9 +301,9 @@ impl RunView {
                             detail.line.push_str("; predicates: ");
                             detail.line.push_str(&verdict);
                         }
-                        None => {
-                            self.stages[i].details.push(format!("step {step}: {verdict}").into())
-                        }
+                        None => self.stages[i]
+                            .details
+                            .push(Detail::of_step(step, format!("step {step}: {verdict}"))),
                     }
                 } else {
                     let version = event["version"].as_u64().unwrap_or(0);
@@ -322,21 +330,21 @@ impl RunView {
             "segment" => {
                 let segment = &event["segment"];
                 let t = |i: usize| segment["demo_t_s"][i].as_f64().unwrap_or(0.0);
+                let step = event["step"].as_u64().unwrap_or(0);
                 let line = format!(
-                    "step {} ({}): matched the demo at {:.1}–{:.1} s",
-                    event["step"].as_u64().unwrap_or(0),
+                    "step {step} ({}): matched the demo at {:.1}–{:.1} s",
                     text(&segment["step"]).trim_matches(|c| c == '(' || c == ')'),
                     t(0),
                     t(1)
                 );
-                self.note(Some("cross_validation"), line);
+                self.note(Some("cross_validation"), Detail::of_step(step, line));
             }
             "unmatched" => {
+                let step = event["step"].as_u64().unwrap_or(0);
                 let line = format!(
-                    "step {}: no demonstrated motion resembles it (not cross-validated)",
-                    event["step"].as_u64().unwrap_or(0)
+                    "step {step}: no demonstrated motion resembles it (not cross-validated)"
                 );
-                self.note(Some("cross_validation"), line);
+                self.note(Some("cross_validation"), Detail::of_step(step, line));
             }
             "not_checked" => {
                 let line = format!(

@@ -10,6 +10,7 @@ use serde_json::Value;
 use crate::link::{self, Incoming, Link};
 use crate::model::{RunResult, RunView};
 use crate::pddl_view;
+use crate::predicates::{self, StepChecks};
 use crate::share::{self, Fragment, Inputs, Shared};
 use crate::upload::{self, Upload};
 use crate::versions::{self, PddlVersion};
@@ -112,6 +113,8 @@ pub(crate) struct State {
     events: StoredValue<Vec<Value>>,
     /// Its PDDL versions.
     pub(crate) versions: RwSignal<Vec<PddlVersion>>,
+    /// The predicate table of the last cross-validated version.
+    predicates: RwSignal<Vec<StepChecks>>,
     /// The version the PDDL view shows (`None`: the latest).
     pub(crate) shown_version: RwSignal<Option<u64>>,
     /// The stage opened in the stage list.
@@ -191,6 +194,7 @@ impl State {
             notice: RwSignal::new(None),
             events: StoredValue::new(Vec::new()),
             versions: RwSignal::new(Vec::new()),
+            predicates: RwSignal::new(Vec::new()),
             shown_version: RwSignal::new(None),
             open_stage: RwSignal::new(None),
             record: StoredValue::new(None),
@@ -297,6 +301,9 @@ impl State {
                 if matches!(kind.as_str(), "version" | "planner" | "syntax") {
                     self.versions.set(self.events.with_value(|e| versions::versions(e)));
                 }
+                if matches!(kind.as_str(), "asked" | "verdict" | "executed" | "unusable_reply") {
+                    self.predicates.set(self.events.with_value(|e| predicates::table(e)));
+                }
             }
             FromWorker::Finished { run, record } if self.mine(run) => {
                 self.show_finished(record);
@@ -346,6 +353,7 @@ impl State {
         self.notes.set(Vec::new());
         self.events.set_value(Vec::new());
         self.versions.set(Vec::new());
+        self.predicates.set(Vec::new());
         self.shown_version.set(None);
         self.open_stage.set(None);
         self.record.set_value(None);
@@ -370,6 +378,7 @@ impl State {
             .collect();
         if let Some(events) = record["events"].as_array() {
             self.versions.set(versions::versions(events));
+            self.predicates.set(predicates::table(events));
             self.events.set_value(events.clone());
         }
         self.finished.set(Some(Finished { result, downloads }));
@@ -723,8 +732,115 @@ fn workspace(state: State) -> impl IntoView {
                 <ViewerPanel viewer=state.viewer />
             </section>
             {result(state)}
+            {predicate_table(state)}
         </main>
     }
+}
+
+/// A plan step's text as a button that selects the step everywhere (plan, stages, timeline,
+/// predicate table); `index` is from 0.
+fn step_button(state: State, index: usize, text: String) -> impl IntoView {
+    let selected = move || state.viewer.selected.get() == Some(index);
+    view! {
+        <button
+            type="button"
+            class="step-link"
+            data-step=index
+            class:selected=selected
+            aria-pressed=move || if selected() { "true" } else { "false" }
+            on:click=move |_| state.viewer.select(if selected() { None } else { Some(index) })
+        >
+            {text}
+        </button>
+    }
+}
+
+/// The predicate table: per step of the last cross-validated version, its preconditions and
+/// effects, their verdicts, the frames compared and the tools called.
+fn predicate_table(state: State) -> impl IntoView {
+    view! {
+        <section class="panel predicates" aria-labelledby="predicates-title">
+            <h2 id="predicates-title">"Predicates"</h2>
+            {move || {
+                let table = state.predicates.get();
+                if table.is_empty() {
+                    return view! {
+                        <p class="placeholder">"Each action's preconditions and effects, checked on the demonstration and the execution, appear here."</p>
+                    }
+                    .into_any();
+                }
+                view! {
+                    <table id="predicates">
+                        <thead>
+                            <tr><th scope="col">"Step"</th><th scope="col">"When"</th><th scope="col">"Literal"</th><th scope="col">"Demo vs execution"</th></tr>
+                        </thead>
+                        {table.into_iter().map(|c| step_rows(state, c)).collect::<Vec<_>>()}
+                    </table>
+                }
+                .into_any()
+            }}
+        </section>
+    }
+}
+
+fn step_rows(state: State, c: StepChecks) -> impl IntoView {
+    let index = c.step - 1;
+    let selected = move || state.viewer.selected.get() == Some(index);
+    let span = c.rows.len().max(1) + c.other.len();
+    let head = view! {
+        <th scope="rowgroup" rowspan=span>
+            {step_button(state, index, format!("{}. {}", c.step, c.action))}
+            <div class="hint">{format!("demo: {}; execution: {}", c.demo_at, c.execution_at)}</div>
+            {(!c.calls.is_empty()).then(|| view! {
+                <details class="calls">
+                    <summary>{format!("{} tool call{}", c.calls.len(), if c.calls.len() == 1 { "" } else { "s" })}</summary>
+                    <ul>
+                        {c.calls.iter().map(|call| view! {
+                            <li><code>{format!("{}({})", call.name, call.arguments)}</code>" → "
+                                {match &call.result {
+                                    Ok(r) => view! { <code>{r.clone()}</code> }.into_any(),
+                                    Err(e) => view! { <span class="mismatch">{format!("error: {e}")}</span> }.into_any(),
+                                }}
+                            </li>
+                        }).collect::<Vec<_>>()}
+                    </ul>
+                </details>
+            })}
+        </th>
+    };
+    let verdict = |mismatch: Option<String>| match mismatch {
+        None => view! { <td class="agrees">"same on both"</td> }.into_any(),
+        Some(m) => view! { <td class="mismatch">{m}</td> }.into_any(),
+    };
+    let mut rows: Vec<AnyView> = Vec::new();
+    let mut head = Some(head);
+    for row in c.rows {
+        rows.push(
+            view! {
+                <tr>
+                    {head.take()}
+                    <td>{row.side.word()}</td>
+                    <td><code>{row.atom}</code></td>
+                    {match &c.no_verdict {
+                        Some(why) => view! { <td class="pending">{why.clone()}</td> }.into_any(),
+                        None => verdict(row.mismatch),
+                    }}
+                </tr>
+            }
+            .into_any(),
+        );
+    }
+    if rows.is_empty() {
+        rows.push(view! {
+            <tr>{head.take()}<td></td><td>"nothing to check"</td><td>{c.no_verdict.clone().unwrap_or_default()}</td></tr>
+        }.into_any());
+    }
+    for m in c.other {
+        rows.push(
+            view! { <tr><td>"other"</td><td></td><td class="mismatch">{m}</td></tr> }.into_any(),
+        );
+    }
+    view! { <tbody data-step=index class:selected=selected>{rows}</tbody> }
 }
 
 fn select_options(
@@ -1019,7 +1135,10 @@ fn stages(state: State) -> impl IntoView {
                                         <ul class="details">
                                             {s.details.iter().map(|d| view! {
                                                 <li>
-                                                    {d.line.clone()}
+                                                    {match d.step {
+                                                        Some(step) => step_button(state, step - 1, d.line.clone()).into_any(),
+                                                        None => d.line.clone().into_any(),
+                                                    }}
                                                     {d.block.clone().map(|b| view! { <pre class="block" tabindex="0">{b}</pre> })}
                                                 </li>
                                             }).collect::<Vec<_>>()}
@@ -1069,7 +1188,11 @@ fn result(state: State) -> impl IntoView {
                         })}
                         {share_row(state)}
                         <h3 id="plan-title">{format!("Plan ({steps} step{})", if steps == 1 { "" } else { "s" })}</h3>
-                        <pre id="plan" aria-labelledby="plan-title" tabindex="0">{f.result.plan_text()}</pre>
+                        <ol id="plan" class="plan" aria-labelledby="plan-title">
+                            {f.result.plan.iter().enumerate().map(|(i, step)| view! {
+                                <li>{step_button(state, i, step.clone())}</li>
+                            }).collect::<Vec<_>>()}
+                        </ol>
                         {pddl_view::versions_view(state.versions, state.shown_version, f.result.clone())}
                     }
                     .into_any()
