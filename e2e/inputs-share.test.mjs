@@ -125,6 +125,11 @@ test('a shared run opens read-only in a fresh browser with byte-identical PDDL, 
     const { page: other, problems: otherProblems } = await openApp(fresh, url);
     await other.locator('#read-only').waitFor({ timeout: 20000 });
     await other.locator('#plan').waitFor();
+    // The 3D view of a shared run: its demo recorded again from its inputs, the record's
+    // plan executed again, every step on the timeline.
+    await other.locator('#timeline').waitFor({ timeout: 30000 });
+    assert.equal(await other.locator('.lane[data-lane="demo"] .interval').count(), 6);
+    assert.equal(await other.locator('.view-note').count(), 0);
     assert.equal(await downloadText(other, 'domain.pddl'), domain);
     assert.equal(await downloadText(other, 'problem.pddl'), problem);
     const states = await stageStates(other);
@@ -185,6 +190,8 @@ test('a run record opens from a file, and a file that is not one is refused in w
   await fresh.page.setInputFiles('#open-record', file);
   await fresh.page.locator('#read-only').waitFor();
   assert.match(await fresh.page.textContent('#read-only'), /run\.json, replayed from its record/);
+  await fresh.page.locator('#timeline').waitFor({ timeout: 30000 });
+  assert.equal(await fresh.page.locator('.lane[data-lane="demo"] .interval').count(), 5);
   assert.equal(await downloadText(fresh.page, 'plan'), await downloadText(page, 'plan'));
   await fresh.page.setInputFiles('#open-record', { name: 'x.json', mimeType: 'application/json', buffer: Buffer.from('{"format": "pddl-art-demo", "version": 1}') });
   await fresh.page.locator('#problem', { hasText: /x\.json: this is a `pddl-art-demo` file/ }).waitFor();

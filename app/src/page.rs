@@ -19,6 +19,9 @@ use crate::viewer::{Viewer, ViewerPanel};
 /// The worker's script, beside index.html at the site's root (root-absolute, as every path
 /// of the page is: the page is also served at `/r/ID`).
 const WORKER_URL: &str = "/worker.js";
+/// The frame rate the page records built-in tasks at (a shared run's demo is recorded again
+/// at it).
+const RECORDING_FPS: f64 = 5.0;
 /// How long a cancelled run may take to stop before its worker is restarted.
 const CANCEL_GRACE: Duration = Duration::from_millis(500);
 
@@ -132,6 +135,8 @@ pub(crate) struct State {
     link: StoredValue<Option<Link>, LocalStorage>,
     /// The 3D view's and timeline's state (the selected step is `viewer.selected`).
     viewer: Viewer,
+    /// The request whose tracks the view waits for (a run opened from its record).
+    tracks_for: StoredValue<Option<u64>>,
 }
 
 /// The most of an uploaded demo a share keeps (a larger one is shared as its record only).
@@ -205,6 +210,7 @@ impl State {
             pending: StoredValue::new(None),
             link: StoredValue::new_local(None),
             viewer: Viewer::new(),
+            tracks_for: StoredValue::new(None),
         }
     }
 
@@ -319,6 +325,16 @@ impl State {
                 self.viewer.load(*tracks);
                 link::mark("pddl-art:tracks");
             }
+            // A run opened from its record: its tracks, rebuilt by the worker.
+            FromWorker::Tracks { run, tracks } if self.tracks_for.get_value() == Some(run) => {
+                self.tracks_for.set_value(None);
+                self.viewer.load(*tracks);
+                link::mark("pddl-art:tracks");
+            }
+            FromWorker::Failed { run, message, .. } if self.tracks_for.get_value() == Some(run) => {
+                self.tracks_for.set_value(None);
+                self.viewer.waiting.set(Some(format!("The 3D view cannot be rebuilt: {message}")));
+            }
             FromWorker::Failed { run, kind, message } if self.mine(run) || run == 0 => {
                 self.end_run(Some(Problem { kind: kind_word(kind), message }));
             }
@@ -360,6 +376,7 @@ impl State {
         self.share.set(ShareState::Idle);
         self.read_only.set(None);
         self.viewer.clear();
+        self.tracks_for.set_value(None);
     }
 
     /// Shows a finished run's record: its files, downloads and versions.
@@ -383,6 +400,47 @@ impl State {
         }
         self.finished.set(Some(Finished { result, downloads }));
         self.record.set_value(Some(record));
+    }
+
+    /// Asks the worker for the tracks of the run opened read-only: its demonstration from
+    /// the share (an uploaded demo it kept), its inputs, or the record's own task and seed.
+    fn ask_tracks(self) {
+        let (Some(read_only), Some(record)) =
+            (self.read_only.get_untracked(), self.record.get_value())
+        else {
+            return;
+        };
+        let task = |id: &str, seed: u64, style: &str| RunSource::Task {
+            id: id.to_owned(),
+            seed,
+            style: style.to_owned(),
+            fps: RECORDING_FPS,
+        };
+        let source =
+            match (&read_only.demo, &read_only.inputs) {
+                (Some(demo), _) => serde_json::from_value::<RunSource>(demo.clone())
+                    .map_err(|e| format!("the shared demo cannot be read: {e}")),
+                (None, Some(inputs)) => Ok(task(&inputs.task, inputs.seed, &inputs.style)),
+                (None, None) => {
+                    match (record["demo"]["task"].as_str(), record["demo"]["seed"].as_u64()) {
+                        (Some(id), Some(seed)) => Ok(task(id, seed, "human")),
+                        _ => Err("this run's demonstration was not kept with it: nothing to draw"
+                            .to_owned()),
+                    }
+                }
+            };
+        match source {
+            Ok(source) => {
+                let run = self.next_run.get_untracked();
+                self.next_run.set(run + 1);
+                self.tracks_for.set_value(Some(run));
+                self.viewer.waiting.set(Some("Loading the demonstration to draw the run…".into()));
+                self.send(&ToWorker::TracksOf { run, record, source });
+            }
+            Err(why) => {
+                self.viewer.waiting.set(Some(format!("The 3D view cannot be rebuilt: {why}")))
+            }
+        }
     }
 
     /// Opens a run read-only (a share, a record file), replayed from its record.
@@ -418,6 +476,7 @@ impl State {
             inputs: shared.inputs,
             demo: shared.demo,
         }));
+        self.ask_tracks();
         let fragment = Fragment::parse(&link::location_hash());
         if let Some(v) = fragment.v {
             self.shown_version.set(Some(v));
@@ -602,7 +661,7 @@ impl State {
                     id: inputs.task.clone(),
                     seed,
                     style: inputs.style.clone(),
-                    fps: 5.0,
+                    fps: RECORDING_FPS,
                 };
                 (source, Some(inputs))
             }

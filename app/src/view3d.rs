@@ -136,9 +136,9 @@ pub fn View3d(
             Some("The graphics context was lost; waiting for the browser to restore it…".into())
         }
         (ViewStatus::Starting, _) => Some("Starting WebGL2…".into()),
-        (ViewStatus::Ready(_), false) => {
-            Some("Run a task: its demonstration and the final plan's execution appear here.".into())
-        }
+        (ViewStatus::Ready(_), false) => Some(viewer.waiting.get().unwrap_or_else(|| {
+            "Run a task: its demonstration and the final plan's execution appear here.".into()
+        })),
         (ViewStatus::Ready(_), true) => None,
     };
     let label = move || {

@@ -26,6 +26,8 @@ pub struct Viewer {
     pub speed: RwSignal<f32>,
     /// Whether playback loops over the selected step's interval.
     pub looping: RwSignal<bool>,
+    /// What the view says while it has no tracks (`None`: the default invitation to run).
+    pub waiting: RwSignal<Option<String>>,
     /// Playback's clock on the lane, seconds.
     clock_s: StoredValue<f32>,
     /// Increments when playback starts, so an older playback loop ends.
@@ -43,6 +45,7 @@ impl Viewer {
             playing: RwSignal::new(false),
             speed: RwSignal::new(1.0),
             looping: RwSignal::new(false),
+            waiting: RwSignal::new(None),
             clock_s: StoredValue::new(0.0),
             generation: StoredValue::new(0),
         }
@@ -57,6 +60,7 @@ impl Viewer {
         self.lane.set(lane);
         self.frame.set(0);
         self.clock_s.set_value(0.0);
+        self.waiting.set(None);
         self.tracks.set(Some(Arc::new(tracks)));
     }
 
@@ -64,6 +68,7 @@ impl Viewer {
     pub fn clear(self) {
         self.playing.set(false);
         self.selected.set(None);
+        self.waiting.set(None);
         self.tracks.set(None);
     }
 

@@ -28,6 +28,17 @@ pub enum ToWorker {
         /// The run.
         run: u64,
     },
+    /// The 3D view's tracks of a finished run opened from its record (a shared run, a record
+    /// file): the worker loads `source` (a built-in task is recorded again from its seed)
+    /// and answers [`crate::FromWorker::Tracks`] with `run`, or `Failed`.
+    TracksOf {
+        /// The page's id for this request.
+        run: u64,
+        /// The run record, as `pddl-art run` writes it.
+        record: serde_json::Value,
+        /// Where its demonstration comes from.
+        source: RunSource,
+    },
 }
 
 /// One run's inputs, as the CLI's `run` takes them.

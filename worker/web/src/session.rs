@@ -102,6 +102,9 @@ impl Session {
                 None
             }
             ToWorker::Start { run, request } => self.start(run, request, post.clone()),
+            ToWorker::TracksOf { run, record, source } => {
+                tracks_of(run, record, source, post.clone())
+            }
         }
     }
 
@@ -180,6 +183,68 @@ fn tasks() -> FromWorker {
     }
 }
 
+/// The engine's source for the page's.
+fn source_of(source: RunSource) -> Result<Source, (FailureKind, String)> {
+    Ok(match source {
+        RunSource::Task { id, seed, style, fps } => Source::Task { id, seed, style, fps },
+        RunSource::Files { files } => {
+            Source::Files(files.into_iter().map(|f| (f.path, f.bytes)).collect())
+        }
+        RunSource::Zip { bytes } => Source::Files(
+            demo::archive::unzip(&bytes)
+                .map_err(|e| (FailureKind::Demo, format!("the demo archive: {e}")))?,
+        ),
+    })
+}
+
+/// The tracks of a run opened from its record: its demonstration loaded from `source` and
+/// checked against the record's (same task, samples and frames), then the record's plan
+/// executed again; a demonstration that differs is drawn with a note saying so.
+fn tracks_of(
+    run: u64,
+    record: serde_json::Value,
+    source: RunSource,
+    post: Post,
+) -> Option<RunFuture> {
+    let read = serde_json::from_value::<pipeline::RunRecord>(record)
+        .map_err(|e| {
+            (FailureKind::Usage, format!("the run record cannot be read for the 3D view: {e}"))
+        })
+        .and_then(|record| Ok((record, source_of(source)?)));
+    let (record, source) = match read {
+        Ok(read) => read,
+        Err((kind, message)) => {
+            post(FromWorker::Failed { run, kind, message });
+            return None;
+        }
+    };
+    Some(Box::pin(async move {
+        let mut quiet = |_: Progress<'_>| {};
+        let loaded = match engine::load(&source, None, false, &mut quiet).await {
+            Ok(loaded) => loaded,
+            Err(e) => {
+                post(FromWorker::Failed { run, kind: failure_kind(&e), message: e.to_string() });
+                return;
+            }
+        };
+        let demo = &loaded.demo;
+        let mut tracks = crate::tracks::tracks(&record, demo, loaded.scenario.as_ref());
+        let wanted = &record.demo;
+        let (samples, frames) = (demo.trajectory.len(), demo.frames.len());
+        if wanted.task != demo.meta.task.id || wanted.samples != samples || wanted.frames != frames
+        {
+            tracks.notes.push(format!(
+                "the demonstration drawn is not the run's: the record names {} with {} samples and {} frames, this one is {} with {samples} samples and {frames} frames",
+                wanted.task.as_deref().unwrap_or("an uploaded demo"),
+                wanted.samples,
+                wanted.frames,
+                demo.meta.task.id.as_deref().unwrap_or("an uploaded demo"),
+            ));
+        }
+        post(FromWorker::Tracks { run, tracks: Box::new(tracks) });
+    }))
+}
+
 /// The engine's request for the page's: names parsed as the CLI parses them.
 fn run_request(start: StartRun) -> Result<RunRequest, (FailureKind, String)> {
     let usage = |message: String| (FailureKind::Usage, message);
@@ -191,16 +256,7 @@ fn run_request(start: StartRun) -> Result<RunRequest, (FailureKind, String)> {
         )));
     }
     let method = engine::parse_method(&start.method).map_err(|e| usage(e.to_string()))?;
-    let source = match start.source {
-        RunSource::Task { id, seed, style, fps } => Source::Task { id, seed, style, fps },
-        RunSource::Files { files } => {
-            Source::Files(files.into_iter().map(|f| (f.path, f.bytes)).collect())
-        }
-        RunSource::Zip { bytes } => Source::Files(
-            demo::archive::unzip(&bytes)
-                .map_err(|e| (FailureKind::Demo, format!("the demo archive: {e}")))?,
-        ),
-    };
+    let source = source_of(start.source)?;
     let rounds = usize::try_from(start.rounds).unwrap_or(usize::MAX);
     let concurrency = usize::try_from(start.concurrency).unwrap_or(usize::MAX).max(1);
     Ok(RunRequest {
@@ -286,6 +342,60 @@ mod tests {
         let FromWorker::Tasks { tasks } = &seen[3] else { panic!("{seen:?}") };
         assert!(tasks.iter().any(|t| t.id == "check-oil"), "{tasks:?}");
         assert!(tasks.len() >= 6);
+    }
+
+    fn check_oil(seed: u64) -> RunSource {
+        RunSource::Task { id: "check-oil".into(), seed, style: "human".into(), fps: 5.0 }
+    }
+
+    #[test]
+    fn a_record_gets_its_tracks_back_and_another_demo_is_said() {
+        let (post, seen) = posts();
+        let session = Session::new("b1");
+        session.handle(&hello("b1"), &post);
+        let start = ToWorker::Start { run: 1, request: StartRun::offline(check_oil(0)) };
+        pipeline::run::ready::now(session.handle(&start.to_json(), &post).expect("a run"))
+            .expect("the offline run never waits");
+        let (record, live) = {
+            let seen = seen.lock().unwrap();
+            let record = seen.iter().find_map(|m| match m {
+                FromWorker::Finished { record, .. } => Some(record.clone()),
+                _ => None,
+            });
+            let live = seen.iter().find_map(|m| match m {
+                FromWorker::Tracks { tracks, .. } => Some(tracks.clone()),
+                _ => None,
+            });
+            (record.expect("a record"), live.expect("tracks"))
+        };
+        for (run, seed) in [(2, 0), (3, 1)] {
+            let ask = ToWorker::TracksOf { run, record: record.clone(), source: check_oil(seed) };
+            pipeline::run::ready::now(session.handle(&ask.to_json(), &post).expect("a load"))
+                .expect("loading a built-in task never waits");
+        }
+        let bad = ToWorker::TracksOf {
+            run: 4,
+            record: serde_json::json!({"format": 1}),
+            source: check_oil(0),
+        };
+        assert!(session.handle(&bad.to_json(), &post).is_none());
+        let seen = seen.lock().unwrap();
+        let tracks_of = |n: u64| {
+            seen.iter().find_map(|m| match m {
+                FromWorker::Tracks { run, tracks } if *run == n => Some(tracks.clone()),
+                _ => None,
+            })
+        };
+        // The same demonstration recorded again: the very tracks of the live run.
+        assert_eq!(tracks_of(2).expect("tracks of run 2"), live);
+        // Another seed's demonstration is drawn, and said not to be the run's.
+        let other = tracks_of(3).expect("tracks of run 3");
+        assert!(other.notes.iter().any(|n| n.contains("not the run's")), "{:?}", other.notes);
+        assert!(seen.iter().any(|m| matches!(
+            m,
+            FromWorker::Failed { run: 4, kind: FailureKind::Usage, message }
+                if message.starts_with("the run record cannot be read")
+        )));
     }
 
     #[test]
