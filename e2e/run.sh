@@ -13,7 +13,7 @@ cargo build --release -p pddl-art-proxy
 cargo build -p pddl-art-cli
 
 cd e2e
-if [[ ! -d node_modules/playwright-core ]]; then
+if [[ ! -d node_modules/playwright-core || ! -d node_modules/@axe-core/playwright ]]; then
   if [[ -f package-lock.json ]]; then
     npm ci --no-audit --no-fund
   else
