@@ -9,6 +9,7 @@
 //   E2E_SCREENSHOTS=/tmp/shots ...    also saves screenshots there
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
+import { readFile } from 'node:fs/promises';
 import path from 'node:path';
 import { choose, cleanup, launch, openApp, runToTheEnd, scratch, shot, startProxy } from './harness.mjs';
 
@@ -203,6 +204,25 @@ test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys'
   await page.waitForTimeout(100);
   const orbited = await canvasPixels(page, 'view3d-7-orbited');
   assert.ok(changedShare(beforeOrbit, orbited) > 0.01, 'orbiting changes the picture');
+
+  // Save PNG: the picture shown, at the canvas's drawing-buffer size, not blank.
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#view3d-png')]);
+  assert.equal(download.suggestedFilename(), 'pddl-art-view.png');
+  const png = await readFile(await download.path());
+  assert.equal(png.subarray(1, 4).toString('latin1'), 'PNG');
+  const [w, h] = [png.readUInt32BE(16), png.readUInt32BE(20)];
+  assert.deepEqual([w, h], await page.$eval(canvas, (el) => [el.width, el.height]));
+  const saved = await page.evaluate(async (b64) => {
+    const bitmap = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
+    const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+    const ctx = c.getContext('2d');
+    ctx.drawImage(bitmap, 0, 0);
+    return { width: bitmap.width, height: bitmap.height, data: Array.from(ctx.getImageData(0, 0, bitmap.width, bitmap.height).data) };
+  }, png.toString('base64'));
+  // The scene on its background: neither a cleared buffer (all background) nor an unread
+  // one (transparent black, no background at all).
+  const savedShare = drawnShare(saved);
+  assert.ok(savedShare > 0.05 && savedShare < 0.95, `the saved PNG is not the view: ${savedShare} of it drawn`);
 
   // A lost WebGL context is survived: the view says so, then draws again when it is restored.
   await page.evaluate((sel) => {

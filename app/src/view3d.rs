@@ -128,7 +128,9 @@ pub fn View3d(
         let camera = viewer.tracks.with(|t| t.as_ref().map(|t| t.camera));
         orbit.set(camera.as_ref().map(Orbit::of_camera));
     });
-    gpu::mount(viewer, canvas_ref, status, orbit, size_px, drawn);
+    // Save PNG: each press asks the next draw for a picture of the canvas.
+    let snapshot = RwSignal::new(0u64);
+    gpu::mount(viewer, canvas_ref, status, orbit, size_px, drawn, snapshot);
 
     let message = move || match (status.get(), viewer.tracks.with(Option::is_some)) {
         (ViewStatus::Failed(reason), _) => Some(format!("The 3D view cannot draw: {reason}")),
@@ -185,6 +187,11 @@ pub fn View3d(
                     disabled=move || viewer.tracks.with(Option::is_none)>
                     "Reset camera"
                 </button>
+                <button type="button" id="view3d-png" on:click=move |_| snapshot.update(|n| *n += 1)
+                    disabled=move || viewer.tracks.with(Option::is_none)
+                    || !matches!(status.get(), ViewStatus::Ready(_))>
+                    "Save PNG"
+                </button>
                 <span class="hint">"Drag: orbit · wheel: zoom · Shift-drag or right-drag: pan"</span>
             </div>
         </div>
@@ -215,6 +222,10 @@ mod gpu {
         generation: u64,
         /// The pointer's last position while dragging, and whether it pans.
         drag: Option<(i32, i32, bool)>,
+        /// The canvas, once mounted (a PNG is taken of it right after a draw).
+        canvas: Option<web_sys::HtmlCanvasElement>,
+        /// The next draw saves a PNG.
+        snapshot: bool,
     }
 
     type Shared = Rc<RefCell<Gl>>;
@@ -228,6 +239,7 @@ mod gpu {
         orbit: RwSignal<Option<Orbit>>,
         size_px: RwSignal<(u32, u32)>,
         drawn: RwSignal<u64>,
+        snapshot: RwSignal<u64>,
     ) {
         let gl: Shared = Rc::default();
         let listeners: StoredValue<Vec<Listener>, LocalStorage> = StoredValue::new_local(vec![]);
@@ -252,6 +264,20 @@ mod gpu {
                 }
             });
         }
+        // Save PNG: the next draw's picture (the drawing buffer is gone once the frame is
+        // shown, so it is read right after the draw).
+        {
+            let schedule = schedule.clone();
+            let gl = gl.clone();
+            Effect::new(move |previous: Option<u64>| {
+                let n = snapshot.get();
+                if previous.is_some_and(|p| p != n) {
+                    gl.borrow_mut().snapshot = true;
+                    schedule();
+                }
+                n
+            });
+        }
         let mounted = StoredValue::new(false);
         Effect::new(move |_| {
             let Some(canvas) = canvas_ref.get() else { return };
@@ -260,6 +286,7 @@ mod gpu {
             }
             mounted.set_value(true);
             let canvas: web_sys::HtmlCanvasElement = canvas;
+            gl.borrow_mut().canvas = Some(canvas.clone());
             observer.set_value(observe_size(&canvas, size_px));
             listeners.set_value(pointer_and_context(&canvas, gl.clone(), status, orbit, size_px));
             start_renderer(canvas, gl.clone(), status);
@@ -399,6 +426,11 @@ mod gpu {
             let Some(renderer) = g.renderer.as_mut() else { return };
             match renderer.draw_to_canvas(&scene) {
                 Ok(()) => {
+                    if std::mem::take(&mut g.snapshot)
+                        && let Some(canvas) = &g.canvas
+                    {
+                        save_png(canvas);
+                    }
                     drop(g);
                     measure_drawn();
                     drawn.update(|n| *n += 1);
@@ -411,6 +443,27 @@ mod gpu {
                 }
             }
         });
+    }
+
+    /// Downloads the canvas's picture as `pddl-art-view.png` (read now, encoded later).
+    fn save_png(canvas: &web_sys::HtmlCanvasElement) {
+        let saved = Closure::once_into_js(move |blob: Option<web_sys::Blob>| {
+            let Some(url) = blob.and_then(|b| web_sys::Url::create_object_url_with_blob(&b).ok())
+            else {
+                return;
+            };
+            let anchor = document()
+                .create_element("a")
+                .ok()
+                .and_then(|a| a.dyn_into::<web_sys::HtmlElement>().ok());
+            if let Some(a) = anchor {
+                let _ = a.set_attribute("href", &url);
+                let _ = a.set_attribute("download", "pddl-art-view.png");
+                a.click();
+            }
+            set_timeout(move || crate::link::revoke(&url), std::time::Duration::from_secs(60));
+        });
+        let _ = canvas.to_blob(saved.unchecked_ref());
     }
 
     /// Orbit, zoom and pan with the pointer; the WebGL context's loss and restoration.
@@ -528,6 +581,7 @@ mod gpu {
         _orbit: RwSignal<Option<Orbit>>,
         _size_px: RwSignal<(u32, u32)>,
         _drawn: RwSignal<u64>,
+        _snapshot: RwSignal<u64>,
     ) {
         status.set(ViewStatus::Failed("the 3D view draws in a browser only".into()));
     }
