@@ -15,6 +15,7 @@ mod pddl_view;
 mod playback;
 mod predicates;
 mod share;
+mod state_view;
 mod timeline;
 mod upload;
 mod versions;

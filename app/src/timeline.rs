@@ -336,6 +336,7 @@ mod tests {
             execution: Some(track(41)),
             steps: vec![],
             notes: vec![],
+            states: None,
         };
         assert!((axis_s(&tracks) - 4.0).abs() < 1e-6);
         tracks.execution = None;

@@ -61,7 +61,16 @@ impl Viewer {
         self.frame.set(0);
         self.clock_s.set_value(0.0);
         self.waiting.set(None);
+        // A step the final PDDL cannot apply is where the view opens, its false
+        // preconditions named in the state panel.
+        let failing = tracks
+            .states
+            .as_ref()
+            .and_then(|s| s.steps.iter().position(|s| !s.unsatisfied.is_empty()));
         self.tracks.set(Some(Arc::new(tracks)));
+        if failing.is_some() {
+            self.select(failing);
+        }
     }
 
     /// Shows nothing (a new run starts).
@@ -252,5 +261,6 @@ pub fn ViewerPanel(
     view! {
         <crate::view3d::View3d viewer=viewer />
         <crate::timeline::Timeline viewer=viewer />
+        <crate::state_view::StatePanel viewer=viewer />
     }
 }

@@ -187,6 +187,107 @@ pub fn validate(domain: &Domain, problem: &Problem, plan: &Plan, texts: Texts<'_
     Validation { valid: true, steps_applied: plan.steps.len(), cost, failure: None, diagnostics }
 }
 
+/// The state before one plan step, and what the step did to it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StepTrace {
+    /// The atoms true before the step, sorted.
+    pub before: Vec<String>,
+    /// The atoms the step made true (none if it was not applicable).
+    pub added: Vec<String>,
+    /// The atoms the step made false.
+    pub deleted: Vec<String>,
+    /// The precondition literals that were false (empty: the step was applicable).
+    pub unsatisfied: Vec<String>,
+}
+
+/// A plan simulated step by step, for showing the state at any step: each applied step's
+/// state and change, the first inapplicable step's false preconditions (the trace stops
+/// there), and every top-level goal literal with whether it holds at the end.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Trace {
+    /// One entry per step simulated (the last is the failing one, if any).
+    pub steps: Vec<StepTrace>,
+    /// The atoms true after the last applied step, sorted.
+    pub end: Vec<String>,
+    /// The goal's top-level literals and whether each holds at the end.
+    pub goals: Vec<(String, bool)>,
+}
+
+/// Simulates `plan` like [`validate`] and keeps every state. The domain and problem must be
+/// free of errors; a malformed step (unknown action or object) ends the trace before it.
+pub fn trace(domain: &Domain, problem: &Problem, plan: &Plan) -> Trace {
+    let world = World::new(domain, problem);
+    let mut state: FxHashSet<GAtom> = FxHashSet::default();
+    for a in problem.init_atoms() {
+        if let Some(g) = world.ground_atom(a, &[]) {
+            state.insert(g);
+        }
+    }
+    let sorted = |state: &FxHashSet<GAtom>| {
+        let mut v: Vec<String> = state.iter().map(|g| world.show(g)).collect();
+        v.sort();
+        v
+    };
+    let mut out = Trace::default();
+    for step in &plan.steps {
+        let Some(action) = domain.actions.iter().find(|a| a.name == step.action) else { break };
+        let mut env: Env = Vec::new();
+        let mut known = true;
+        for (p, arg) in action.params.iter().zip(&step.args) {
+            match world.obj_index.get(&arg.key()) {
+                Some(&o) => env.push((p.name.key(), o)),
+                None => known = false,
+            }
+        }
+        if !known || action.params.len() != step.args.len() {
+            break;
+        }
+        let mut entry = StepTrace {
+            before: sorted(&state),
+            added: Vec::new(),
+            deleted: Vec::new(),
+            unsatisfied: Vec::new(),
+        };
+        if let Some(pre) = &action.precondition
+            && !world.holds(pre, &mut env, &state)
+        {
+            world.explain(pre, &mut env, &state, true, &mut entry.unsatisfied);
+            out.steps.push(entry);
+            break;
+        }
+        let (mut adds, mut dels, mut cost) = (Vec::new(), Vec::new(), 0.0);
+        if let Some(eff) = &action.effect
+            && world.effects(eff, &mut env, &state, &mut adds, &mut dels, &mut cost).is_err()
+        {
+            out.steps.push(entry);
+            break;
+        }
+        let before = state.clone();
+        for d in &dels {
+            state.remove(d);
+        }
+        state.extend(adds);
+        entry.added = state.difference(&before).map(|g| world.show(g)).collect();
+        entry.deleted = before.difference(&state).map(|g| world.show(g)).collect();
+        entry.added.sort();
+        entry.deleted.sort();
+        out.steps.push(entry);
+    }
+    out.end = sorted(&state);
+    if let Some(goal) = &problem.goal {
+        let parts: Vec<&Condition> = match &goal.kind {
+            ConditionKind::And(parts) => parts.iter().collect(),
+            _ => vec![goal],
+        };
+        for part in parts {
+            let mut env = Vec::new();
+            let holds = world.holds(part, &mut env, &state);
+            out.goals.push((pddl::printer::print_condition(part), holds));
+        }
+    }
+    out
+}
+
 fn invalid(
     failure: Failure,
     applied: usize,
@@ -543,5 +644,53 @@ impl World {
         out.sort();
         out.truncate(12);
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DOMAIN: &str = "(define (domain d) (:requirements :strips :negative-preconditions)
+      (:predicates (at ?x) (holding ?x) (free))
+      (:action pick :parameters (?x) :precondition (and (at ?x) (free))
+        :effect (and (holding ?x) (not (at ?x)) (not (free))))
+      (:action drop :parameters (?x) :precondition (holding ?x)
+        :effect (and (at ?x) (free) (not (holding ?x)))))";
+    const PROBLEM: &str = "(define (problem p) (:domain d) (:objects a b)
+      (:init (at a) (at b) (free)) (:goal (and (holding b) (at a))))";
+
+    fn trace_of(plan: &str) -> Trace {
+        let a = pddl::analyze(pddl::Input { domain: DOMAIN, problem: Some(PROBLEM), plan: None });
+        assert!(!a.has_errors(), "{:?}", a.diagnostics);
+        trace(&a.domain, a.problem.as_ref().expect("a problem"), &pddl::parse_plan(plan).value)
+    }
+
+    #[test]
+    fn every_state_and_change_is_kept_and_the_goals_are_told() {
+        let t = trace_of("(pick a)\n(drop a)\n(pick b)\n");
+        assert_eq!(t.steps.len(), 3);
+        assert_eq!(t.steps[0].before, ["(at a)", "(at b)", "(free)"]);
+        assert_eq!(t.steps[0].added, ["(holding a)"]);
+        assert_eq!(t.steps[0].deleted, ["(at a)", "(free)"]);
+        assert_eq!(t.steps[1].added, ["(at a)", "(free)"]);
+        assert!(t.steps.iter().all(|s| s.unsatisfied.is_empty()));
+        assert_eq!(t.end, ["(at a)", "(holding b)"]);
+        assert_eq!(t.goals, [("(holding b)".to_owned(), true), ("(at a)".to_owned(), true)]);
+    }
+
+    #[test]
+    fn the_trace_stops_at_an_inapplicable_step_with_its_false_preconditions() {
+        let t = trace_of("(pick a)\n(pick b)\n(drop b)\n");
+        assert_eq!(t.steps.len(), 2);
+        assert_eq!(t.steps[1].unsatisfied, ["(free)"]);
+        assert!(t.steps[1].added.is_empty() && t.steps[1].deleted.is_empty());
+        assert_eq!(t.goals, [("(holding b)".to_owned(), false), ("(at a)".to_owned(), false)]);
+    }
+
+    #[test]
+    fn an_unknown_step_ends_the_trace_before_it() {
+        assert!(trace_of("(fly a)\n").steps.is_empty());
+        assert!(trace_of("(pick c)\n").steps.is_empty());
     }
 }

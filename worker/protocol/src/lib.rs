@@ -18,7 +18,7 @@ pub mod track;
 
 pub use from_worker::{FailureKind, FromWorker, RunProgress, TaskSummary};
 pub use to_worker::{DemoFileBytes, Draft, RunSource, StartRun, ToWorker};
-pub use track::{StepSpan, Track, Tracks};
+pub use track::{GoalLiteral, PlanStates, StepSpan, StepState, Track, Tracks};
 
 /// The protocol's version: a message layout change increments it.
 pub const PROTOCOL_VERSION: u32 = 2;
@@ -183,6 +183,16 @@ mod tests {
                     execution: None,
                 }],
                 notes: vec!["the run has no plan".into()],
+                states: Some(PlanStates {
+                    steps: vec![StepState {
+                        before: vec!["(free)".into()],
+                        added: vec!["(holding cup)".into()],
+                        deleted: vec!["(free)".into()],
+                        unsatisfied: vec![],
+                    }],
+                    end: vec!["(holding cup)".into()],
+                    goals: vec![GoalLiteral { literal: "(holding cup)".into(), holds: true }],
+                }),
             }),
         };
         let text = tracks.to_json();

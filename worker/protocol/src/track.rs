@@ -32,6 +32,44 @@ pub struct Tracks {
     /// Why a track is missing, in words (for the view to say).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub notes: Vec<String>,
+    /// The final plan simulated on the final PDDL: the symbolic state at each step (none:
+    /// the run has no final files, or they do not parse).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub states: Option<PlanStates>,
+}
+
+/// The final plan simulated symbolically on the final domain and problem.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PlanStates {
+    /// One entry per step simulated, in order (the last is the failing one, if any).
+    pub steps: Vec<StepState>,
+    /// The atoms true after the last applied step.
+    pub end: Vec<String>,
+    /// The goal's top-level literals and whether each holds at the end.
+    pub goals: Vec<GoalLiteral>,
+}
+
+/// The state before one plan step and what the step changed.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StepState {
+    /// The atoms true before the step.
+    pub before: Vec<String>,
+    /// The atoms it made true.
+    pub added: Vec<String>,
+    /// The atoms it made false.
+    pub deleted: Vec<String>,
+    /// Its precondition literals that were false (empty: it was applicable).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub unsatisfied: Vec<String>,
+}
+
+/// A goal literal and whether it holds at the plan's end.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GoalLiteral {
+    /// The literal, e.g. `(in_tube dipstick dipstick_tube)`.
+    pub literal: String,
+    /// Whether it holds.
+    pub holds: bool,
 }
 
 /// One plan step and where it is on the tracks (frame indices, inclusive).

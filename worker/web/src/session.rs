@@ -454,6 +454,20 @@ mod tests {
         assert!(tracks.steps.iter().all(|s| s.execution.is_some()), "{:?}", tracks.steps);
         assert!(tracks.steps.iter().all(|s| s.demo.is_some()), "{:?}", tracks.steps);
         assert!(tracks.notes.is_empty(), "{:?}", tracks.notes);
+        // The state at each step: the plan applies on the final files and reaches the goal.
+        let states = tracks.states.as_ref().expect("the plan simulated");
+        assert_eq!(states.steps.len(), 5);
+        assert!(states.steps.iter().all(|s| s.unsatisfied.is_empty()), "{:?}", states.steps);
+        assert!(
+            states.steps[1].added.iter().any(|a| a == "(holding dipstick)"),
+            "{:?}",
+            states.steps[1]
+        );
+        assert!(
+            !states.goals.is_empty() && states.goals.iter().all(|g| g.holds),
+            "{:?}",
+            states.goals
+        );
     }
 
     #[test]

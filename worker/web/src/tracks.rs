@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use demo::{Demo, TrajectoryPoint};
 use pipeline::{Event, RunRecord};
-use protocol::{StepSpan, Track, Tracks};
+use protocol::{GoalLiteral, PlanStates, StepSpan, StepState, Track, Tracks};
 use sim::{Sample, Scenario, Step};
 
 /// The most frames a second a track keeps (the recordings are sampled at 30 Hz).
@@ -15,7 +15,46 @@ pub const MAX_FPS: f32 = 15.0;
 
 /// The tracks of a finished run on `demo` (with `scenario`, when its scene is built in).
 pub fn tracks(record: &RunRecord, demo: &Demo, scenario: Option<&Scenario>) -> Tracks {
-    tracks_of(&record.result.plan, &record.events, demo, scenario)
+    let mut tracks = tracks_of(&record.result.plan, &record.events, demo, scenario);
+    tracks.states = record.result.files.as_ref().and_then(|files| {
+        plan_states(&files.domain, &files.problem, &record.result.plan, &mut tracks.notes)
+    });
+    tracks
+}
+
+/// `plan` simulated on `domain` and `problem` (none, with a note, when they do not parse).
+fn plan_states(
+    domain: &str,
+    problem: &str,
+    plan: &[String],
+    notes: &mut Vec<String>,
+) -> Option<PlanStates> {
+    let analysis = pddl::analyze(pddl::Input { domain, problem: Some(problem), plan: None });
+    let Some(parsed_problem) = analysis.problem.as_ref().filter(|_| !analysis.has_errors()) else {
+        notes.push("the final files have errors: there is no symbolic state to show".into());
+        return None;
+    };
+    let text: String = plan.iter().map(|s| format!("{s}\n")).collect();
+    let trace =
+        planner::validate::trace(&analysis.domain, parsed_problem, &pddl::parse_plan(&text).value);
+    Some(PlanStates {
+        steps: trace
+            .steps
+            .into_iter()
+            .map(|s| StepState {
+                before: s.before,
+                added: s.added,
+                deleted: s.deleted,
+                unsatisfied: s.unsatisfied,
+            })
+            .collect(),
+        end: trace.end,
+        goals: trace
+            .goals
+            .into_iter()
+            .map(|(literal, holds)| GoalLiteral { literal, holds })
+            .collect(),
+    })
 }
 
 /// The tracks of `plan`, the final plan of a run whose events are `events`. Nothing here
@@ -39,6 +78,7 @@ fn tracks_of(
             notes: vec![
                 "this demonstration's scene is not a built-in one: there is nothing to draw it with, and no scenario to execute the plan in".into(),
             ],
+            states: None,
         };
     };
     let camera = finite_camera(scenario.scene.camera.to_camera());
@@ -65,7 +105,7 @@ fn tracks_of(
             execution: step_ranges.get(k).copied().flatten(),
         })
         .collect();
-    Tracks { camera, demo: demo_track, execution, steps, notes }
+    Tracks { camera, demo: demo_track, execution, steps, notes, states: None }
 }
 
 /// The frames of samples `a..=b` on `track`: from the frame shown at `a` (the first frame
