@@ -73,8 +73,13 @@ async fn an_offline_run_in_the_worker_ends_with_its_record() {
     let seen = seen.borrow();
     assert!(matches!(&seen[0], FromWorker::Ready { .. }), "{:?}", seen.first());
     assert!(matches!(&seen[1], FromWorker::Tasks { tasks } if tasks.len() >= 6));
-    let Some(FromWorker::Finished { run: 1, record }) = seen.last() else {
-        panic!("the run did not finish: {:?}", seen.last());
+    // The record, then the 3D view's tracks with the plan's states.
+    let [.., FromWorker::Finished { run: 1, record }, FromWorker::Tracks { run: 1, tracks }] =
+        &seen[..]
+    else {
+        panic!("the run did not finish with its record and tracks: {:?}", seen.iter().rev().nth(1));
     };
     assert_eq!(record["result"]["plan"].as_array().map(Vec::len), Some(5));
+    assert_eq!(tracks.steps.len(), 5);
+    assert_eq!(tracks.states.as_ref().map(|s| s.steps.len()), Some(5));
 }
