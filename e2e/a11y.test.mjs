@@ -1,28 +1,13 @@
 // Accessibility: axe-core (through @axe-core/playwright) finds no serious or critical
 // problem on the page idle and after a finished offline run, at 1280x800 and at 390x844
 // (a phone). Every test fails on any console or page error too.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import path from 'node:path';
 import { AxeBuilder } from '@axe-core/playwright';
-import { choose, cleanup, launch, openApp, runToTheEnd, scratch, shot, startProxy } from './harness.mjs';
+import { appFixture, choose, openApp, runToTheEnd, shot } from './harness.mjs';
 
-let dir;
-let proxy;
-let base;
-let context;
 
-before(async () => {
-  dir = await scratch('pddl-art-e2e-a11y-');
-  ({ child: proxy, url: base } = await startProxy(dir));
-  context = await launch(path.join(dir, 'profile'));
-});
-
-after(async () => {
-  await context?.close();
-  proxy?.kill();
-  await cleanup(dir);
-});
+const app = appFixture('pddl-art-e2e-a11y-');
 
 /** The serious and critical findings on `page`, one line each (rule, impact, where). */
 async function findings(page) {
@@ -37,7 +22,7 @@ for (const [width, height] of [
   [390, 844],
 ]) {
   test(`no serious or critical accessibility findings at ${width}x${height}, idle and after a run`, async () => {
-    const { page, problems } = await openApp(context, base);
+    const { page, problems } = await openApp(app.context, app.base);
     await page.setViewportSize({ width, height });
     await page.locator('#start:enabled').waitFor({ timeout: 20000 });
     assert.deepEqual(await findings(page), [], 'idle');

@@ -3,6 +3,7 @@
 // playwright-core at 1280x800, pages that collect every console error and page error, and
 // screenshots when E2E_SCREENSHOTS names a folder.
 import assert from 'node:assert/strict';
+import { after, before } from 'node:test';
 import { spawn } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { mkdir, mkdtemp, rm, writeFile } from 'node:fs/promises';
@@ -144,4 +145,26 @@ export async function downloadText(page, name) {
 
 export async function cleanup(...dirs) {
   for (const dir of dirs) if (dir) await rm(dir, { recursive: true, force: true });
+}
+
+/**
+ * One proxy and one browser for a test file: `before` makes a scratch folder, runs
+ * `prepare(dir)` if given, and starts the proxy (its runs database in the folder) and a
+ * browser context; `after` stops both and removes the folder. The returned object's `dir`,
+ * `base` (the proxy's URL) and `context` are set once `before` has run.
+ */
+export function appFixture(prefix, prepare) {
+  const app = { dir: undefined, base: undefined, context: undefined, proxy: undefined };
+  before(async () => {
+    app.dir = await scratch(prefix);
+    if (prepare) await prepare(app.dir);
+    ({ child: app.proxy, url: app.base } = await startProxy(app.dir));
+    app.context = await launch(path.join(app.dir, 'profile'));
+  });
+  after(async () => {
+    await app.context?.close();
+    app.proxy?.kill();
+    await cleanup(app.dir);
+  });
+  return app;
 }

@@ -2,13 +2,14 @@
 // .zip and run; a damaged upload and its defects; a run shared through the proxy and opened
 // read-only in a fresh browser; an inputs link that replays a run; a run record opened from
 // a file; an oversized share and its 413. Every test fails on any console or page error.
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { cp, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import {
   PDDL_ART_STAGES,
+  appFixture,
   choose,
   cleanup,
   downloadText,
@@ -24,28 +25,16 @@ import {
 
 const cli = process.env.PDDL_ART_CLI ?? path.join(root, 'target/debug/pddl-art');
 
-let dir;
-let proxy;
-let base;
-let context;
 let demo;
 let zip;
 
-before(async () => {
-  dir = await scratch('pddl-art-e2e-share-');
+// The demo the upload tests use, recorded by the CLI as a folder and as a .zip.
+const app = appFixture('pddl-art-e2e-share-', async (dir) => {
   demo = path.join(dir, 'check-oil-demo');
   zip = path.join(dir, 'check-oil-demo.zip');
   for (const out of [demo, zip]) {
     execFileSync(cli, ['demo', 'record', 'check-oil', '--seed', '1', '--out', out], { stdio: 'pipe' });
   }
-  ({ child: proxy, url: base } = await startProxy(dir));
-  context = await launch(path.join(dir, 'profile'));
-});
-
-after(async () => {
-  await context?.close();
-  proxy?.kill();
-  await cleanup(dir);
 });
 
 async function chooseUpload(page, input, file) {
@@ -56,7 +45,7 @@ async function chooseUpload(page, input, file) {
 }
 
 test('a demo recorded by the CLI runs from a folder and from its .zip', async () => {
-  const { page, problems } = await openApp(context, base);
+  const { page, problems } = await openApp(app.context, app.base);
   await chooseUpload(page, '#pick-folder', demo);
   assert.match(await page.textContent('#upload-status'), /^check-oil-demo: \d+ files, [\d.]+ MiB$/);
   await shot(page, '10-upload-chosen');
@@ -79,13 +68,13 @@ test('a demo recorded by the CLI runs from a folder and from its .zip', async ()
 });
 
 test('a damaged upload shows its defect with file and JSON path', async () => {
-  const damaged = path.join(dir, 'damaged');
+  const damaged = path.join(app.dir, 'damaged');
   await cp(demo, damaged, { recursive: true });
   const file = path.join(damaged, 'demo.json');
   const json = JSON.parse(await readFile(file, 'utf8'));
   json.frames.count = 'many';
   await writeFile(file, JSON.stringify(json, null, 2));
-  const { page, problems } = await openApp(context, base);
+  const { page, problems } = await openApp(app.context, app.base);
   await chooseUpload(page, '#pick-folder', damaged);
   await page.click('#start');
   const alert = page.locator('#problem');
@@ -105,7 +94,7 @@ test('a damaged upload shows its defect with file and JSON path', async () => {
 });
 
 test('a shared run opens read-only in a fresh browser with byte-identical PDDL, and keeps the version shown', async () => {
-  const { page, problems } = await openApp(context, base);
+  const { page, problems } = await openApp(app.context, app.base);
   await choose(page, { task: 'oil-cap', seed: 0, provider: 'builtin-mistakes', method: 'pddl-art' });
   await runToTheEnd(page);
   const domain = await downloadText(page, 'domain.pddl');
@@ -116,11 +105,11 @@ test('a shared run opens read-only in a fresh browser with byte-identical PDDL, 
   const link = page.locator('#share-link');
   await link.waitFor({ timeout: 10000 });
   const url = await link.getAttribute('href');
-  assert.match(url, new RegExp(`^${base}/r/[0-9a-f]{32}$`));
+  assert.match(url, new RegExp(`^${app.base}/r/[0-9a-f]{32}$`));
   assert.deepEqual(problems, []);
   await page.close();
 
-  const fresh = await launch(path.join(dir, 'fresh-profile'));
+  const fresh = await launch(path.join(app.dir, 'fresh-profile'));
   try {
     const { page: other, problems: otherProblems } = await openApp(fresh, url);
     await other.locator('#read-only').waitFor({ timeout: 20000 });
@@ -150,6 +139,7 @@ test('a shared run opens read-only in a fresh browser with byte-identical PDDL, 
     // "Open as a new run" takes its inputs.
     await again.click('#fork');
     assert.equal(await again.locator('#read-only').count(), 0);
+    await again.locator('#task option[value="oil-cap"]').waitFor({ state: 'attached' });
     assert.equal(await again.inputValue('#task'), 'oil-cap');
     assert.equal(await again.inputValue('#provider'), 'builtin-mistakes');
     assert.deepEqual(otherProblems, []);
@@ -159,7 +149,7 @@ test('a shared run opens read-only in a fresh browser with byte-identical PDDL, 
 });
 
 test('an inputs link replays an offline run, and an engine mismatch is said', async () => {
-  const { page, problems } = await openApp(context, base);
+  const { page, problems } = await openApp(app.context, app.base);
   await choose(page, { task: 'check-oil', seed: 2, provider: 'builtin', method: 'pddl-art' });
   await runToTheEnd(page);
   const plan = await downloadText(page, 'plan');
@@ -170,7 +160,7 @@ test('an inputs link replays an offline run, and an engine mismatch is said', as
   assert.equal(await downloadText(page, 'plan'), plan);
   assert.equal(await page.locator('#notice').count(), 0);
 
-  await page.goto(`${base}/?task=check-oil&seed=2&engine=0.0.0-old`);
+  await page.goto(`${app.base}/?task=check-oil&seed=2&engine=0.0.0-old`);
   await page.locator('#plan').waitFor({ timeout: 90000 });
   assert.match(await page.textContent('#notice'), /made with engine 0\.0\.0-old; this page runs engine /);
   assert.equal(await downloadText(page, 'plan'), plan);
@@ -179,13 +169,13 @@ test('an inputs link replays an offline run, and an engine mismatch is said', as
 });
 
 test('a run record opens from a file, and a file that is not one is refused in words', async () => {
-  const { page, problems } = await openApp(context, base);
+  const { page, problems } = await openApp(app.context, app.base);
   await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'pddl-art' });
   await runToTheEnd(page);
   const record = await downloadText(page, 'run.json');
-  const file = path.join(dir, 'run.json');
+  const file = path.join(app.dir, 'run.json');
   await writeFile(file, record);
-  const fresh = await openApp(context, base);
+  const fresh = await openApp(app.context, app.base);
   await fresh.page.locator('#start:enabled').waitFor({ timeout: 20000 });
   await fresh.page.setInputFiles('#open-record', file);
   await fresh.page.locator('#read-only').waitFor();
@@ -201,9 +191,10 @@ test('a run record opens from a file, and a file that is not one is refused in w
 });
 
 test('an oversized share gets the proxy\'s readable 413', async () => {
-  const small = await startProxy(await scratch('pddl-art-e2e-413-'), { share_body_limit_bytes: 2000 });
+  const smallDir = await scratch('pddl-art-e2e-413-');
+  const small = await startProxy(smallDir, { share_body_limit_bytes: 2000 });
   try {
-    const { page, problems } = await openApp(context, small.url);
+    const { page, problems } = await openApp(app.context, small.url);
     await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'pddl-art' });
     await runToTheEnd(page);
     await page.click('#share');
@@ -215,5 +206,6 @@ test('an oversized share gets the proxy\'s readable 413', async () => {
     await page.close();
   } finally {
     small.child.kill();
+    await cleanup(smallDir);
   }
 });

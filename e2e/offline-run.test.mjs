@@ -4,39 +4,22 @@
 //
 //   node --test e2e/           (e2e/run.sh builds first)
 //   E2E_SCREENSHOTS=/tmp/shots node --test e2e/   also saves screenshots there
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import {
   PDDL_ART_STAGES,
+  appFixture,
   choose,
-  cleanup,
-  launch,
   openApp as open,
   runToTheEnd,
-  scratch,
   shot,
   stageStates,
-  startProxy,
 } from './harness.mjs';
 
-let proxy;
-let base;
-let dir;
-let context;
 
-before(async () => {
-  dir = await scratch('pddl-art-e2e-');
-  ({ child: proxy, url: base } = await startProxy(dir));
-  context = await launch(`${dir}/profile`);
-});
+const app = appFixture('pddl-art-e2e-');
 
-after(async () => {
-  await context?.close();
-  proxy?.kill();
-  await cleanup(dir);
-});
-
-const openApp = () => open(context, base);
+const openApp = () => open(app.context, app.base);
 
 test('offline PDDL-ART run on check-oil shows every stage, the final PDDL and a 5-step plan', async () => {
   const started = Date.now();
@@ -134,22 +117,22 @@ test('cancel mid-run returns to idle, and the next run works', async () => {
 });
 
 test('a worker of another build is refused with the reason shown', async () => {
-  const page = await context.newPage();
+  const page = await app.context.newPage();
   const problems = [];
   page.on('pageerror', (error) => problems.push(`page error: ${error.message}`));
   // A stale worker: answers the hello as a worker of another build does.
   const stale = `onmessage = () => postMessage(JSON.stringify({ refused: { reason:
     'the page is build \`new\` and the worker build \`old\` (a cached worker?): reload the page' } }));`;
   const route = (r) => r.fulfill({ contentType: 'text/javascript', body: stale });
-  await context.route('**/worker.js', route);
+  await app.context.route('**/worker.js', route);
   try {
-    await page.goto(base, { waitUntil: 'domcontentloaded' });
+    await page.goto(app.base, { waitUntil: 'domcontentloaded' });
     const alert = page.getByRole('alert');
     await alert.waitFor({ timeout: 20000 });
     assert.match(await alert.textContent(), /The engine cannot start.*a cached worker\?\): reload the page/s);
     await shot(page, '8-refused');
   } finally {
-    await context.unroute('**/worker.js', route);
+    await app.context.unroute('**/worker.js', route);
   }
   assert.deepEqual(problems, []);
   await page.close();

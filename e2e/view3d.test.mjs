@@ -7,30 +7,16 @@
 //
 //   node --test e2e/view3d.test.mjs   (after app/build.sh and the proxy's release build)
 //   E2E_SCREENSHOTS=/tmp/shots ...    also saves screenshots there
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
-import { choose, cleanup, launch, openApp, runToTheEnd, scratch, shot, startProxy } from './harness.mjs';
+import { appFixture, choose, openApp, runToTheEnd, shot } from './harness.mjs';
 
 const shots = process.env.E2E_SCREENSHOTS;
 
-let dir;
-let proxy;
-let base;
-let context;
 
-before(async () => {
-  dir = await scratch('pddl-art-e2e-view3d-');
-  ({ child: proxy, url: base } = await startProxy(dir));
-  context = await launch(path.join(dir, 'profile'));
-});
-
-after(async () => {
-  await context?.close();
-  proxy?.kill();
-  await cleanup(dir);
-});
+const app = appFixture('pddl-art-e2e-view3d-');
 
 const canvas = '#view3d-canvas';
 
@@ -84,7 +70,7 @@ async function pressAndDraw(page, key) {
 }
 
 test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys', async () => {
-  const { page, problems } = await openApp(context, base);
+  const { page, problems } = await openApp(app.context, app.base);
   await choose(page, { task: 'check-oil', seed: 0, provider: 'builtin', method: 'pddl-art' });
   await runToTheEnd(page);
   await page.locator('#timeline').waitFor({ timeout: 60000 });
