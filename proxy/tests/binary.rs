@@ -5,8 +5,7 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 
 use common::*;
 use serde_json::json;
@@ -21,32 +20,6 @@ fn proxy(args: &[&str], env: &[(&str, String)]) -> Command {
     command
 }
 
-/// Starts the proxy and reads the address it prints.
-async fn start(mut command: Command) -> (Child, String) {
-    let mut child = command.spawn().unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let line = tokio::task::spawn_blocking(move || {
-        let mut line = String::new();
-        BufReader::new(stdout).read_line(&mut line).unwrap();
-        line
-    })
-    .await
-    .unwrap();
-    let url = line
-        .trim()
-        .strip_prefix("pddl-art-proxy listening on ")
-        .unwrap_or_else(|| panic!("{line:?}"))
-        .to_owned();
-    (child, url)
-}
-
-/// Stops the proxy and returns what it logged.
-fn stop(mut child: Child) -> String {
-    child.kill().unwrap();
-    let output = child.wait_with_output().unwrap();
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
 #[tokio::test(flavor = "multi_thread")]
 async fn serves_on_port_zero_with_keys_from_the_environment() {
     let upstream = FakeUpstream::start(vec![
@@ -59,7 +32,7 @@ async fn serves_on_port_zero_with_keys_from_the_environment() {
         ("OPENAI_API_KEY", OPENAI_KEY.to_owned()),
         ("OPENAI_BASE_URL", format!("{}/v1", upstream.url())),
     ];
-    let (child, url) = start(proxy(&["--listen", "127.0.0.1:0"], &env)).await;
+    let (child, url) = start_binary(proxy(&["--listen", "127.0.0.1:0"], &env)).await;
     assert!(url.starts_with("http://127.0.0.1:") && !url.ends_with(":0"), "{url}");
 
     let http = reqwest::Client::new();
@@ -85,7 +58,7 @@ async fn serves_on_port_zero_with_keys_from_the_environment() {
         assert_eq!(request.header("authorization"), Some(format!("Bearer {OPENAI_KEY}").as_str()));
     }
 
-    let log = stop(child);
+    let log = stop_binary(child);
     assert!(log.contains("chat completion"), "{log}");
     assert!(!log.contains(OPENAI_KEY), "the key leaked into the log: {log}");
 }
@@ -107,7 +80,7 @@ async fn refuses_to_listen_beyond_loopback_without_a_token() {
         ("OPENAI_BASE_URL", format!("{}/v1", upstream.url())),
         ("PDDL_ART_PROXY_TOKEN", "proxy-token-0123456789".to_owned()),
     ];
-    let (child, url) = start(proxy(&["--listen", "0.0.0.0:0"], &env)).await;
+    let (child, url) = start_binary(proxy(&["--listen", "0.0.0.0:0"], &env)).await;
     let port = url.rsplit(':').next().unwrap();
     let http = reqwest::Client::new();
     let models = format!("http://127.0.0.1:{port}/v1/models");
@@ -116,7 +89,7 @@ async fn refuses_to_listen_beyond_loopback_without_a_token() {
     assert_eq!(authorized.status(), 200);
     let listed: serde_json::Value = authorized.json().await.unwrap();
     assert_eq!(listed["data"][0]["id"], "openai/scn-gpt");
-    stop(child);
+    stop_binary(child);
 }
 
 #[tokio::test(flavor = "multi_thread")]
@@ -135,7 +108,8 @@ async fn reads_more_endpoints_from_a_config_file() {
     )
     .unwrap();
     let (child, url) =
-        start(proxy(&["--listen", "127.0.0.1:0", "--config", path.to_str().unwrap()], &[])).await;
+        start_binary(proxy(&["--listen", "127.0.0.1:0", "--config", path.to_str().unwrap()], &[]))
+            .await;
     let http = reqwest::Client::new();
     let models: serde_json::Value =
         http.get(format!("{url}/v1/models")).send().await.unwrap().json().await.unwrap();
@@ -152,7 +126,7 @@ async fn reads_more_endpoints_from_a_config_file() {
         .await
         .unwrap();
     assert_eq!(reply.status(), 200);
-    stop(child);
+    stop_binary(child);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -163,7 +137,7 @@ async fn serves_the_app_folder_given_with_app_dir() {
     std::fs::write(dir.join("index.html"), "<!doctype html><title>pddl-art</title>").unwrap();
     std::fs::write(dir.join("app-3f9a1c0d2b.wasm"), b"\0asm\x01\0\0\0").unwrap();
     let args = ["--listen", "127.0.0.1:0", "--app-dir", dir.to_str().unwrap()];
-    let (child, url) = start(proxy(&args, &[])).await;
+    let (child, url) = start_binary(proxy(&args, &[])).await;
     let http = reqwest::Client::new();
     let page = http.get(format!("{url}/")).send().await.unwrap();
     assert_eq!(page.status(), 200);
@@ -178,7 +152,7 @@ async fn serves_the_app_folder_given_with_app_dir() {
     assert_eq!(missing.status(), 404);
     let health = http.get(format!("{url}/healthz")).send().await.unwrap();
     assert_eq!(health.text().await.unwrap(), r#"{"status":"ok"}"#);
-    let log = stop(child);
+    let log = stop_binary(child);
     assert!(log.contains("serving the app"), "{log}");
 
     // A folder that does not exist is refused at startup.
@@ -200,7 +174,8 @@ async fn slow_clients_are_cut_off_and_connections_are_capped() {
     let path = dir.join("proxy.toml");
     std::fs::write(&path, "[limits]\nheader_read_timeout_secs = 1\nmax_connections = 3\n").unwrap();
     let (child, url) =
-        start(proxy(&["--listen", "127.0.0.1:0", "--config", path.to_str().unwrap()], &[])).await;
+        start_binary(proxy(&["--listen", "127.0.0.1:0", "--config", path.to_str().unwrap()], &[]))
+            .await;
     let addr = url.trim_start_matches("http://").to_owned();
     let closed_within = |mut socket: std::net::TcpStream, limit: Duration| {
         socket.set_read_timeout(Some(limit)).unwrap();
@@ -231,5 +206,5 @@ async fn slow_clients_are_cut_off_and_connections_are_capped() {
     std::thread::sleep(Duration::from_millis(1500));
     let health = reqwest::get(format!("{url}/healthz")).await.unwrap();
     assert_eq!(health.status(), 200);
-    stop(child);
+    stop_binary(child);
 }

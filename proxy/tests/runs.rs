@@ -8,9 +8,9 @@
 
 mod common;
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
@@ -520,32 +520,6 @@ fn proxy(args: &[&str], env: &[(&str, &Path)]) -> Command {
     command
 }
 
-/// Starts the proxy and reads the address it prints.
-async fn start(mut command: Command) -> (Child, String) {
-    let mut child = command.spawn().unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let line = tokio::task::spawn_blocking(move || {
-        let mut line = String::new();
-        BufReader::new(stdout).read_line(&mut line).unwrap();
-        line
-    })
-    .await
-    .unwrap();
-    let url = line
-        .trim()
-        .strip_prefix("pddl-art-proxy listening on ")
-        .unwrap_or_else(|| panic!("{line:?}"))
-        .to_owned();
-    (child, url)
-}
-
-/// Kills the proxy (no clean shutdown) and returns what it logged.
-fn kill(mut child: Child) -> String {
-    child.kill().unwrap();
-    let output = child.wait_with_output().unwrap();
-    String::from_utf8_lossy(&output.stderr).into_owned()
-}
-
 #[tokio::test(flavor = "multi_thread")]
 async fn a_restarted_proxy_serves_every_stored_run() {
     let scratch = Scratch::new();
@@ -559,7 +533,7 @@ async fn a_restarted_proxy_serves_every_stored_run() {
         "--app-dir",
         app.to_str().unwrap(),
     ];
-    let (child, url) = start(proxy(&args, &[])).await;
+    let (child, url) = start_binary(proxy(&args, &[])).await;
     let documents: Vec<String> = vec![
         run_document(1),
         run_document(2).replace("iVBORw0KGgoAAAANSUhEUg==", &"A".repeat(200_000)),
@@ -569,12 +543,12 @@ async fn a_restarted_proxy_serves_every_stored_run() {
     for document in &documents {
         ids.push(share(&url, document).await);
     }
-    let log = kill(child);
+    let log = stop_binary(child);
     assert!(log.contains("keeping shared runs") && log.contains("runs.sqlite3"), "{log}");
     assert!(log.contains("run shared"), "{log}");
     assert!(!log.contains(OPENAI_KEY));
 
-    let (child, url) = start(proxy(&args, &[])).await;
+    let (child, url) = start_binary(proxy(&args, &[])).await;
     for (id, document) in ids.iter().zip(&documents) {
         let got = get(&url, &format!("/api/runs/{id}")).await;
         assert_eq!(got.status, 200, "{id}");
@@ -584,13 +558,13 @@ async fn a_restarted_proxy_serves_every_stored_run() {
     }
     // And it keeps storing beside them.
     share(&url, &run_document(4)).await;
-    kill(child);
+    stop_binary(child);
     assert_eq!(stored_rows(&db), 4);
 
     // The same file with sharing turned off: nothing is served, nothing is lost.
-    let (child, url) = start(proxy(&["--listen", "127.0.0.1:0", "--no-share"], &[])).await;
+    let (child, url) = start_binary(proxy(&["--listen", "127.0.0.1:0", "--no-share"], &[])).await;
     assert_eq!(get(&url, &format!("/api/runs/{}", ids[0])).await.status, 404);
-    let log = kill(child);
+    let log = stop_binary(child);
     assert!(log.contains("sharing is disabled"), "{log}");
     assert_eq!(stored_rows(&db), 4);
 }
@@ -601,22 +575,24 @@ async fn the_database_defaults_under_the_data_folder_and_a_bad_path_stops_startu
     let data = scratch.base.join("xdg");
     let home = scratch.base.join("home");
     // XDG_DATA_HOME first.
-    let (child, url) =
-        start(proxy(&["--listen", "127.0.0.1:0"], &[("XDG_DATA_HOME", &data), ("HOME", &home)]))
-            .await;
+    let (child, url) = start_binary(proxy(
+        &["--listen", "127.0.0.1:0"],
+        &[("XDG_DATA_HOME", &data), ("HOME", &home)],
+    ))
+    .await;
     let id = share(&url, &run_document(1)).await;
-    kill(child);
+    stop_binary(child);
     let xdg_db = data.join("pddl-art/runs.sqlite3");
     assert_eq!(stored_rows(&xdg_db), 1, "{id}");
     // Else HOME's .local/share.
-    let (child, url) = start(proxy(&["--listen", "127.0.0.1:0"], &[("HOME", &home)])).await;
+    let (child, url) = start_binary(proxy(&["--listen", "127.0.0.1:0"], &[("HOME", &home)])).await;
     share(&url, &run_document(1)).await;
-    kill(child);
+    stop_binary(child);
     assert_eq!(stored_rows(&home.join(".local/share/pddl-art/runs.sqlite3")), 1);
     // Neither: the proxy serves, without sharing, and says why.
-    let (child, url) = start(proxy(&["--listen", "127.0.0.1:0"], &[])).await;
+    let (child, url) = start_binary(proxy(&["--listen", "127.0.0.1:0"], &[])).await;
     assert_eq!(post(&url, run_document(1)).await.status, 404);
-    let log = kill(child);
+    let log = stop_binary(child);
     assert!(log.contains("neither XDG_DATA_HOME nor HOME is set"), "{log}");
 
     // A path that cannot be a database stops the proxy with a readable error.
