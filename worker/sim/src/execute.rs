@@ -93,28 +93,65 @@ pub fn execute_with(
     plan: &[Step],
     filter: &mut dyn MotionFilter,
 ) -> Result<Execution, WorldError> {
-    let mut steps = Vec::new();
-    let mut failure = None;
-    let mut runner = Runner::new(world, Limits::default());
-    runner.settle(0.2);
-    for (k, step) in plan.iter().enumerate() {
-        let start = runner.samples.len() - 1;
-        let motions = match refine(runner.world, step) {
+    let mut executor = Executor::new(world, plan, filter);
+    while executor.step()? {}
+    Ok(executor.finish())
+}
+
+/// A plan's execution one step at a time, so that the caller may do other work between
+/// steps (a browser's worker reads its messages); [`execute_with`] runs it to the end. The
+/// trajectory is the same however the steps are driven.
+pub struct Executor<'a> {
+    runner: Runner<'a>,
+    plan: &'a [Step],
+    filter: &'a mut dyn MotionFilter,
+    steps: Vec<StepRecord>,
+    failure: Option<Failure>,
+}
+
+impl<'a> Executor<'a> {
+    /// Starts executing `plan` in `world` (which settles first), `filter` changing motions
+    /// and speeds.
+    pub fn new(
+        world: &'a mut World,
+        plan: &'a [Step],
+        filter: &'a mut dyn MotionFilter,
+    ) -> Executor<'a> {
+        let mut runner = Runner::new(world, Limits::default());
+        runner.settle(0.2);
+        Executor { runner, plan, filter, steps: Vec::new(), failure: None }
+    }
+
+    /// Runs the next step; whether steps remain (false once the plan is done or a step
+    /// could not be executed).
+    pub fn step(&mut self) -> Result<bool, WorldError> {
+        let k = self.steps.len();
+        let Some(step) = self.plan.get(k).filter(|_| self.failure.is_none()) else {
+            return Ok(false);
+        };
+        let start = self.runner.samples.len() - 1;
+        let motions = match refine(self.runner.world, step) {
             Ok(m) => m,
             Err(reason) => {
-                failure = Some(Failure { step: k + 1, action: step.to_string(), reason });
-                break;
+                self.failure = Some(Failure { step: k + 1, action: step.to_string(), reason });
+                return Ok(false);
             }
         };
-        runner.limits = filter.limits(k);
-        let start_tcp = runner.world.tcp;
-        for m in filter.filter(k, step, start_tcp, motions) {
-            runner.run(&m)?;
+        self.runner.limits = self.filter.limits(k);
+        let start_tcp = self.runner.world.tcp;
+        for m in self.filter.filter(k, step, start_tcp, motions) {
+            self.runner.run(&m)?;
         }
-        runner.settle(0.1);
-        steps.push(StepRecord { step: step.to_string(), start, end: runner.samples.len() - 1 });
+        self.runner.settle(0.1);
+        let end = self.runner.samples.len() - 1;
+        self.steps.push(StepRecord { step: step.to_string(), start, end });
+        Ok(self.steps.len() < self.plan.len())
     }
-    runner.settle(0.5);
-    let samples = std::mem::take(&mut runner.samples);
-    Ok(Execution { samples, steps, failure })
+
+    /// Ends the execution (the world settles) and returns it, with the steps run so far.
+    pub fn finish(mut self) -> Execution {
+        self.runner.settle(0.5);
+        let samples = std::mem::take(&mut self.runner.samples);
+        Execution { samples, steps: self.steps, failure: self.failure }
+    }
 }
