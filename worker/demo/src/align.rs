@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use dtw::{DtwError, Sample, Weights, relative_to, subsequence_dtw};
 use scene::{Pose, SceneSpec};
-use sim::{Execution, Step};
+use sim::{Execution, Step, StepRecord};
 
 use crate::format::{Demo, PoseRecord, TrajectoryPoint};
 
@@ -96,29 +96,60 @@ pub fn align(
     execution: &Execution,
     weights: &Weights,
 ) -> Result<Vec<Segment>, AlignError> {
-    if execution.steps.is_empty() {
-        return Err(AlignError::NoSteps);
+    Aligner::new(demo, scene, execution, weights)?.collect()
+}
+
+/// [`align`] one step at a time (each step is a few DTW searches), so that the caller may
+/// do other work between steps: an iterator over the steps' segments, in step order; after
+/// an error it ends.
+pub struct Aligner<'a> {
+    demo: &'a Demo,
+    scene: &'a SceneSpec,
+    execution: &'a Execution,
+    weights: &'a Weights,
+    demo_world: Vec<Sample>,
+    exec_world: Vec<Sample>,
+    /// Where the next in-order search starts in the demo.
+    from: usize,
+    /// The next step, from 0.
+    next: usize,
+}
+
+impl<'a> Aligner<'a> {
+    /// Starts aligning `execution`'s steps with `demo`.
+    pub fn new(
+        demo: &'a Demo,
+        scene: &'a SceneSpec,
+        execution: &'a Execution,
+        weights: &'a Weights,
+    ) -> Result<Aligner<'a>, AlignError> {
+        if execution.steps.is_empty() {
+            return Err(AlignError::NoSteps);
+        }
+        let demo_world: Vec<Sample> = demo.trajectory.iter().map(demo_sample).collect();
+        let exec_world: Vec<Sample> = execution
+            .samples
+            .iter()
+            .map(|s| Sample {
+                position_m: [s.tcp[0], s.tcp[1], s.tcp[2]],
+                rotation_xyzw: [s.tcp[3], s.tcp[4], s.tcp[5], s.tcp[6]],
+                gripper: s.gripper,
+            })
+            .collect();
+        Ok(Aligner { demo, scene, execution, weights, demo_world, exec_world, from: 0, next: 0 })
     }
-    let demo_world: Vec<Sample> = demo.trajectory.iter().map(demo_sample).collect();
-    let exec_world: Vec<Sample> = execution
-        .samples
-        .iter()
-        .map(|s| Sample {
-            position_m: [s.tcp[0], s.tcp[1], s.tcp[2]],
-            rotation_xyzw: [s.tcp[3], s.tcp[4], s.tcp[5], s.tcp[6]],
-            gripper: s.gripper,
-        })
-        .collect();
-    let mut from = 0;
-    let mut segments = Vec::with_capacity(execution.steps.len());
-    for (k, record) in execution.steps.iter().enumerate() {
+
+    /// The segment of step `k` (from 0), `record`.
+    fn segment(&mut self, k: usize, record: &StepRecord) -> Result<Segment, AlignError> {
+        let (demo, scene, execution, weights) =
+            (self.demo, self.scene, self.execution, self.weights);
         let (step, action) = (k + 1, record.step.clone());
         let frame = step_object(&record.step, demo, scene);
         let (start, end) = (record.start, record.end);
-        if start > end || end >= exec_world.len() {
+        if start > end || end >= self.exec_world.len() {
             return Err(AlignError::BadRange { step, action, start, end });
         }
-        if from >= demo_world.len() {
+        if self.from >= self.demo_world.len() {
             return Err(AlignError::DemoExhausted { step, action });
         }
         let (demo_frame, exec_frame) = match &frame {
@@ -137,20 +168,20 @@ pub fn align(
             ),
             None => (Pose::IDENTITY, Pose::IDENTITY),
         };
-        let query = relative_to(&exec_frame, &exec_world[start..=end]);
-        let whole = relative_to(&demo_frame, &demo_world);
+        let query = relative_to(&exec_frame, &self.exec_world[start..=end]);
+        let whole = relative_to(&demo_frame, &self.demo_world);
         let dtw_err = |source| AlignError::Dtw { step, action: action.clone(), source };
-        let after = subsequence_dtw(&whole[from..], &query, weights).map_err(dtw_err)?;
+        let after = subsequence_dtw(&whole[self.from..], &query, weights).map_err(dtw_err)?;
         // A plan may do things in another order than the demonstration: when the best
         // match anywhere is far better than the best one after the previous match, the
         // step is matched there (and the next search still starts after the previous one).
-        let anywhere = match from {
+        let anywhere = match self.from {
             0 => None,
             _ => Some(subsequence_dtw(&whole, &query, weights).map_err(dtw_err)?),
         };
         let (mut a, mut b, m, mut in_order) = match anywhere {
             Some(m) if m.cost < OUT_OF_ORDER_GAIN * after.cost => (m.start, m.end, m, false),
-            _ => (from + after.start, from + after.end, after, true),
+            _ => (self.from + after.start, self.from + after.end, after, true),
         };
         let mut cost = f64::from(m.cost) / query.len() as f64;
         let mut tail_from = None;
@@ -186,7 +217,7 @@ pub fn align(
             }
         }
         let t = |i: usize| demo.trajectory.get(i).map_or(0.0, |p| p.t_s);
-        segments.push(Segment {
+        let segment = Segment {
             step: action,
             frame: frame.map(|(name, _)| name),
             execution: [start, end],
@@ -194,12 +225,25 @@ pub fn align(
             demo_t_s: [t(a), t(b)],
             cost_per_sample: cost,
             tail_from,
-        });
+        };
         if in_order {
-            from = b;
+            self.from = b;
         }
+        Ok(segment)
     }
-    Ok(segments)
+}
+
+impl Iterator for Aligner<'_> {
+    type Item = Result<Segment, AlignError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        let (k, execution) = (self.next, self.execution);
+        let record = execution.steps.get(k)?;
+        let segment = self.segment(k, record);
+        // After an error, nothing more.
+        self.next = if segment.is_ok() { k + 1 } else { execution.steps.len() };
+        Some(segment)
+    }
 }
 
 /// The object a step acts on: its first argument that the demo tracks and the scene has,

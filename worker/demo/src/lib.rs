@@ -21,7 +21,7 @@ pub mod sample;
 pub mod scene_info;
 pub mod write;
 
-pub use align::{AlignError, Segment, align};
+pub use align::{AlignError, Aligner, Segment, align};
 pub use annotations::{Annotations, DemoFile};
 pub use files::Files;
 pub use format::{Demo, Frame, Meta, PoseRecord, TrajectoryPoint};
