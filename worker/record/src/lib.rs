@@ -22,7 +22,7 @@ use demo::{Annotations, DemoFile};
 use grading::{SuccessReport, Task};
 use scene::{CameraSpec, SceneSpec, SplitMix64};
 use sim::sample::Pose7;
-use sim::{Failure, Sample, StepRecord, World, execute_with};
+use sim::{Execution, Executor, Failure, Sample, StepRecord, World};
 
 pub use style::Style;
 use style::Styled;
@@ -83,31 +83,65 @@ pub enum RecordError {
 
 /// Records the expert plan of `task` in `style` with `seed`.
 pub fn record(task: &Task, seed: u64, style: &Style) -> Result<Recording, RecordError> {
-    let scene = &task.scenario.scene;
-    let mut world = World::new(scene)?;
-    let steps = task.expert_steps()?;
-    let mut filter = Styled::new(style, scene, seed);
-    let ex = execute_with(&mut world, &steps, &mut filter)?;
-    let id = task.id().to_string();
-    if let Some(failure) = ex.failure {
-        return Err(RecordError::Failed { task: id, seed, failure });
+    let mut expert = Expert::new(task, seed, style)?;
+    let mut executor = expert.executor();
+    while executor.step()? {}
+    let execution = executor.finish();
+    expert.recording(execution)
+}
+
+/// A recording one step of the expert plan at a time, so that the caller may do other work
+/// between steps (a browser's worker reads its messages): [`Expert::executor`] runs the
+/// styled plan, [`Expert::recording`] checks what it did. [`record`] drives it to the end.
+pub struct Expert<'t> {
+    task: &'t Task,
+    seed: u64,
+    style: &'t Style,
+    world: World,
+    steps: Vec<sim::Step>,
+    filter: Styled<'t>,
+}
+
+impl<'t> Expert<'t> {
+    /// The expert of `task` in `style` with `seed`, in the scene's initial state.
+    pub fn new(task: &'t Task, seed: u64, style: &'t Style) -> Result<Expert<'t>, RecordError> {
+        let scene = &task.scenario.scene;
+        let world = World::new(scene)?;
+        let steps = task.expert_steps()?;
+        let filter = Styled::new(style, scene, seed);
+        Ok(Expert { task, seed, style, world, steps, filter })
     }
-    let success = task.judge(&ex).map_err(|message| {
-        RecordError::World(sim::world::WorldError::Scene { scene: scene.name.clone(), message })
-    })?;
-    if !success.success {
-        let unmet: Vec<&str> =
-            success.checks.iter().filter(|c| !c.met).map(|c| c.criterion.as_str()).collect();
-        return Err(RecordError::Unsuccessful { task: id, seed, unmet: unmet.join("; ") });
+
+    /// The styled expert plan's execution, to step through.
+    pub fn executor(&mut self) -> Executor<'_> {
+        Executor::new(&mut self.world, &self.steps, &mut self.filter)
     }
-    Ok(Recording {
-        task_id: id,
-        seed,
-        style: style.clone(),
-        samples: ex.samples,
-        steps: ex.steps,
-        success,
-    })
+
+    /// The recording of `execution` (the executor's, run to its end), checked: every step
+    /// ran and the task's criteria hold.
+    pub fn recording(&self, execution: Execution) -> Result<Recording, RecordError> {
+        let (task, seed, scene) = (self.task, self.seed, &self.task.scenario.scene);
+        let id = task.id().to_string();
+        if let Some(failure) = execution.failure {
+            return Err(RecordError::Failed { task: id, seed, failure });
+        }
+        let success = task.judge(&execution).map_err(|message| {
+            RecordError::World(sim::world::WorldError::Scene { scene: scene.name.clone(), message })
+        })?;
+        if !success.success {
+            let unmet: Vec<&str> =
+                success.checks.iter().filter(|c| !c.met).map(|c| c.criterion.as_str()).collect();
+            return Err(RecordError::Unsuccessful { task: id, seed, unmet: unmet.join("; ") });
+        }
+        Ok(Recording {
+            task_id: id,
+            seed,
+            style: self.style.clone(),
+            samples: execution.samples,
+            steps: execution.steps,
+            success,
+        })
+    }
 }
 
 fn pose_record(p: &Pose7, noise: [f32; 3]) -> PoseRecord {
@@ -305,8 +339,13 @@ pub fn record_without_images(
     style: &Style,
     fps: f64,
 ) -> Result<DemoFile, RecordError> {
-    let rec = record(task, seed, style)?;
-    let d = draft(task, &rec, fps);
+    without_images(task, &record(task, seed, style)?, fps)
+}
+
+/// The demo of `rec` (a recording of `task`) with placeholder frames, as
+/// [`record_without_images`] makes it.
+pub fn without_images(task: &Task, rec: &Recording, fps: f64) -> Result<DemoFile, RecordError> {
+    let d = draft(task, rec, fps);
     let n = d.frame_samples.len();
     d.finish(vec![PLACEHOLDER_PNG.to_vec(); n])
 }
