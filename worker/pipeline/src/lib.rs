@@ -18,7 +18,8 @@
 //!
 //! **API boundary.** Values in, values out; no I/O, clock or threads. Frames are referenced
 //! ([`FrameRef`]) and resolved by the caller's [`FrameSource`] (execution frames are
-//! rendered at the edge). Cancellable through a [`CancelToken`] between any two steps.
+//! rendered at the edge). Cancellable through a [`CancelToken`] between any two steps; a
+//! host with an event loop gets its turns through a [`Pause`] ([`run_pausing`]).
 
 pub mod baselines;
 pub mod checks;
@@ -39,6 +40,7 @@ pub use question::{FrameRef, Question, TaskText};
 pub use reply::PddlPair;
 pub use run::cancel::CancelToken;
 pub use run::event::Event;
+pub use run::pause::{NoPause, Pause};
 pub use run::record::{Method, ModelFailure, RunRecord};
 pub use run::stage::Stage;
-pub use run::{Config, Input, run};
+pub use run::{Config, Input, run, run_pausing};

@@ -3,8 +3,6 @@
 //! evaluated on the demo keyframes v_a, v_b and on the execution before and after it.
 
 use demo::{Demo, Segment};
-use scene::SceneSpec;
-use sim::Execution;
 
 use crate::checks::symbolic::Symbolic;
 use crate::question::{FrameRef, Question, TaskText};
@@ -43,15 +41,14 @@ pub enum SegmentError {
     },
 }
 
-/// The segments and predicate questions of every executed step.
+/// The predicate questions of the executed steps, with their demo `segments`
+/// ([`demo::Aligner`]'s, in step order).
 pub fn questions(
     task: &TaskText,
     demo: &Demo,
-    scene: &SceneSpec,
-    execution: &Execution,
+    segments: Vec<Segment>,
     symbolic: &Symbolic,
 ) -> Result<Vec<(Segment, Question)>, SegmentError> {
-    let segments = demo::align(demo, scene, execution, &dtw::Weights::default())?;
     if segments.len() != symbolic.steps.len() {
         return Err(SegmentError::StepCount {
             segments: segments.len(),

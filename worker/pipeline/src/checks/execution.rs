@@ -6,6 +6,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::checks::feedback::Feedback;
+use crate::run::cancel::CancelToken;
+use crate::run::pause::Pause;
 use sim::{Execution, Refusal, Scenario, Step};
 
 /// What executing the plan showed.
@@ -26,25 +28,39 @@ pub struct ExecutionReport {
 #[error("the simulation failed: {0}")]
 pub struct ExecutionError(pub String);
 
-/// Executes `plan` (one `(action arg ...)` per step) in `scenario`'s simulation.
-pub fn check(
+/// Executes `plan` (one `(action arg ...)` per step) in `scenario`'s simulation, awaiting
+/// `pause` between steps; `Ok(None)` if `cancel` is set at a pause.
+pub async fn check(
     scenario: &Scenario,
     plan: &[String],
-) -> Result<(ExecutionReport, Execution), ExecutionError> {
+    pause: &dyn Pause,
+    cancel: &CancelToken,
+) -> Result<Option<(ExecutionReport, Execution)>, ExecutionError> {
     let mut steps = Vec::with_capacity(plan.len());
+    let mut unreadable = None;
     for (k, s) in plan.iter().enumerate() {
         match Step::parse_lowercase(s) {
             Ok(step) => steps.push(step),
             Err(e) => {
-                let failure =
-                    sim::Failure { step: k + 1, action: s.clone(), reason: Refusal::NotAStep(e) };
-                let run = scenario.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
-                return Ok((report(plan, run.steps.clone(), Some(failure)), run));
+                let reason = Refusal::NotAStep(e);
+                unreadable = Some(sim::Failure { step: k + 1, action: s.clone(), reason });
+                break;
             }
         }
     }
-    let run = scenario.execute(&steps).map_err(|e| ExecutionError(e.to_string()))?;
-    Ok((report(plan, run.steps.clone(), run.failure.clone()), run))
+    let error = |e: sim::world::WorldError| ExecutionError(e.to_string());
+    let mut world = sim::World::new(&scenario.scene).map_err(error)?;
+    let mut exact = sim::execute::Exact;
+    let mut executor = sim::Executor::new(&mut world, &steps, &mut exact);
+    while executor.step().map_err(error)? {
+        pause.pause().await;
+        if cancel.is_cancelled() {
+            return Ok(None);
+        }
+    }
+    let run = executor.finish();
+    let failure = unreadable.or_else(|| run.failure.clone());
+    Ok(Some((report(plan, run.steps.clone(), failure), run)))
 }
 
 fn report(

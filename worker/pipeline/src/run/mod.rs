@@ -2,7 +2,8 @@
 //! feasibility, initial state, plan vs task), stage 2 (execution, per-action cross-
 //! validation), each failed check answered by a minimal correction (a new version), for at
 //! most `rounds_per_check` rounds per check. Every step is an event; the events are the run
-//! record. Cancellable between any two steps.
+//! record. Cancellable between any two steps; the host's [`Pause`] is awaited between
+//! stages and around every question, so a host with an event loop can read a cancel there.
 //!
 //! This module holds the runner (asking, versions, re-checks) and PDDLGen's draft; the
 //! stages are in `run/stage1.rs` and `run/stage2.rs`, the NL2PLAN baseline in
@@ -20,6 +21,7 @@ use crate::question::{FrameRef, Question, TaskText};
 use crate::reply::{PddlPair, extract_pddl};
 use crate::run::cancel::CancelToken;
 use crate::run::event::Event;
+use crate::run::pause::{NoPause, Pause};
 use crate::run::record::{
     DemoRef, FORMAT, Method, ModelFailure, NotRun, RunRecord, RunResult, VERSION,
 };
@@ -30,6 +32,7 @@ pub mod cancel;
 pub mod event;
 pub mod join;
 mod nl2plan;
+pub mod pause;
 pub mod ready;
 pub mod record;
 pub mod stage;
@@ -106,6 +109,7 @@ struct Runner<'a, 'b> {
     frames: &'a dyn FrameSource,
     config: &'a Config,
     cancel: &'a CancelToken,
+    pause: &'a dyn Pause,
     sink: EventSink<'b>,
     events: Vec<Event>,
     history: History,
@@ -120,7 +124,8 @@ struct Runner<'a, 'b> {
     current: Option<Stage>,
 }
 
-/// Runs the pipeline and returns its record.
+/// Runs the pipeline and returns its record, never pausing (for hosts with nothing else to
+/// do: native edges and tests).
 pub async fn run(
     input: &Input<'_>,
     provider: &dyn Provider,
@@ -129,12 +134,27 @@ pub async fn run(
     cancel: &CancelToken,
     sink: EventSink<'_>,
 ) -> RunRecord {
+    run_pausing(input, provider, frames, config, cancel, &NoPause, sink).await
+}
+
+/// Runs the pipeline and returns its record, awaiting `pause` between stages and before and
+/// after every question, and stopping as cancelled if `cancel` was set meanwhile.
+pub async fn run_pausing(
+    input: &Input<'_>,
+    provider: &dyn Provider,
+    frames: &dyn FrameSource,
+    config: &Config,
+    cancel: &CancelToken,
+    pause: &dyn Pause,
+    sink: EventSink<'_>,
+) -> RunRecord {
     let mut r = Runner {
         input,
         provider,
         frames,
         config,
         cancel,
+        pause,
         sink,
         events: Vec::new(),
         history: History::default(),
@@ -209,6 +229,12 @@ impl Runner<'_, '_> {
         if self.cancel.is_cancelled() { Err(Stop::Cancelled) } else { Ok(()) }
     }
 
+    /// A yield point: the host's turn, then the cancel check.
+    async fn pause(&self) -> Result<(), Stop> {
+        self.pause.pause().await;
+        self.check_cancel()
+    }
+
     fn files(&self) -> Result<PddlPair, Stop> {
         self.history
             .latest()
@@ -237,7 +263,7 @@ impl Runner<'_, '_> {
     /// Asks several questions at once (bounded by the caller), records each exchange in the
     /// questions' order, and returns the reply texts in that order.
     async fn ask_all(&mut self, questions: Vec<Question>) -> Result<Vec<Option<String>>, Stop> {
-        self.check_cancel()?;
+        self.pause().await?;
         let replies: Vec<Result<Reply, _>> = {
             let scene = self.input.scenario.map(|t| &t.scene);
             let mut tools: Vec<Tools<'_>> = questions
@@ -269,7 +295,7 @@ impl Runner<'_, '_> {
             }
             self.emit(Event::Asked { question, reply });
         }
-        self.check_cancel()?;
+        self.pause().await?;
         if let Some(error) = failure {
             let stage = self.current.unwrap_or(Stage::Generate);
             let failure = ModelFailure { stage, error };
@@ -290,12 +316,18 @@ impl Runner<'_, '_> {
             self.plan_latest()?;
             return Ok(());
         }
+        self.pause().await?;
         self.stage_syntax().await?;
+        self.pause().await?;
         self.stage_feasibility().await?;
+        self.pause().await?;
         self.stage_initial_state().await?;
+        self.pause().await?;
         self.stage_plan_semantics().await?;
         if self.config.method == Method::PddlArt {
+            self.pause().await?;
             self.stage_execution().await?;
+            self.pause().await?;
             self.stage_cross_validation().await?;
         }
         Ok(())

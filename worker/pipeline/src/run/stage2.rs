@@ -1,5 +1,5 @@
-//! Stage 2 of Algorithm 1: execution through Λ (a failure at a step is corrected with the
-//! prefix, the step and the physical reason), then per-action cross-validation: each
+//! Stage 2 of Algorithm 1: execution through Λ, pausing between plan steps (a failure at a
+//! step is corrected with the prefix, the step and the physical reason), then per-action cross-validation: each
 //! executed step's demo segment by subsequence DTW, its predicates evaluated on demo and
 //! execution frames (several steps at once, bounded), the first mismatch corrected.
 
@@ -13,10 +13,11 @@ use crate::run::event::Event;
 use crate::run::stage::Stage;
 
 impl Runner<'_, '_> {
-    fn execute(&mut self) -> Result<Option<Feedback>, Stop> {
+    async fn execute(&mut self) -> Result<Option<Feedback>, Stop> {
         let Some(task) = self.input.scenario else { return Ok(None) };
-        match execution::check(task, &self.plan) {
-            Ok((report, run)) => {
+        match execution::check(task, &self.plan, self.pause, self.cancel).await {
+            Ok(None) => Err(Stop::Cancelled),
+            Ok(Some((report, run))) => {
                 let feedback = report.typed_feedback(&self.plan);
                 let version = self.version();
                 self.emit(Event::Executed { version, plan: self.plan.clone(), report });
@@ -36,7 +37,7 @@ impl Runner<'_, '_> {
             );
             return Ok(());
         }
-        let mut feedback = self.execute()?;
+        let mut feedback = self.execute().await?;
         let mut round = 0;
         while let Some(why) = feedback {
             round += 1;
@@ -52,10 +53,32 @@ impl Runner<'_, '_> {
                 self.finished(Stage::Execution, false, "the correction left no plan");
                 return Err(Stop::Reason("the execution correction left no plan".into()));
             }
-            feedback = self.execute()?;
+            feedback = self.execute().await?;
         }
         self.finished(Stage::Execution, true, "");
         Ok(())
+    }
+
+    /// The demo segments of `run`'s steps (executed in `scene`), pausing after each.
+    async fn align(
+        &self,
+        scene: &scene::SceneSpec,
+        run: &sim::Execution,
+    ) -> Result<Result<Vec<demo::Segment>, demo::AlignError>, Stop> {
+        let weights = dtw::Weights::default();
+        let aligner = match demo::Aligner::new(self.input.demo, scene, run, &weights) {
+            Ok(aligner) => aligner,
+            Err(e) => return Ok(Err(e)),
+        };
+        let mut segments = Vec::new();
+        for segment in aligner {
+            match segment {
+                Ok(segment) => segments.push(segment),
+                Err(e) => return Ok(Err(e)),
+            }
+            self.pause().await?;
+        }
+        Ok(Ok(segments))
     }
 
     /// Why cross-validation cannot run on the latest plan, if it cannot.
@@ -84,13 +107,13 @@ impl Runner<'_, '_> {
         else {
             return Ok(()); // Excluded by `cross_validation_blocked`.
         };
-        let pairs = match cross_validation::questions(
-            &self.input.task,
-            self.input.demo,
-            &task.scene,
-            run,
-            sym,
-        ) {
+        let segments = match self.align(&task.scene, run).await? {
+            Ok(segments) => {
+                cross_validation::questions(&self.input.task, self.input.demo, segments, sym)
+            }
+            Err(e) => Err(e.into()),
+        };
+        let pairs = match segments {
             Ok(p) => p,
             Err(e) => {
                 self.not_run(stage, format!("no demo segments: {e}"));
