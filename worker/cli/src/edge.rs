@@ -107,7 +107,8 @@ pub fn engine_error(e: &EngineError, shown: &str) -> u8 {
             errln!("error: cannot render: {m}");
             exit::RENDER_FAILED
         }
-        EngineError::Record(e) => {
+        // The CLI never cancels a run.
+        EngineError::Record(_) | EngineError::Cancelled => {
             errln!("error: {e}");
             exit::INTERNAL
         }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use engine::{Progress, ProviderSpec, Renderer, RunRequest, Source};
-use pipeline::{CancelToken, Config, Event, PddlPair};
+use pipeline::{CancelToken, Config, Event, NoPause, PddlPair};
 
 use crate::edge;
 use crate::exit;
@@ -201,8 +201,9 @@ pub fn run(args: RunArgs) -> u8 {
         Progress::Event(e) => progress(e),
         Progress::Recording { .. } | Progress::Rendering { .. } => {}
     };
+    let cancel = CancelToken::new();
     let run =
-        runtime.block_on(engine::run(&request, renderer, inputs, &mut sink, &CancelToken::new()));
+        runtime.block_on(engine::run(&request, renderer, inputs, &mut sink, &cancel, &NoPause));
     let output = match run {
         Ok(o) => o,
         Err(e) => return edge::engine_error(&e, &args.source),

@@ -21,4 +21,8 @@ pub enum EngineError {
     /// Recording the task's expert failed (a bug in pddl-art's data).
     #[error(transparent)]
     Record(#[from] record::RecordError),
+    /// The run was cancelled before the pipeline started (a cancelled pipeline ends with its
+    /// record, which says so).
+    #[error("the run was cancelled")]
+    Cancelled,
 }

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use pipeline::{CancelToken, Config, Event, Input, Method, PddlPair, RunRecord, TaskText};
+use pipeline::{CancelToken, Config, Event, Input, Method, Pause, PddlPair, RunRecord, TaskText};
 
 use crate::error::EngineError;
 use crate::frames::{Frames, Renderer};
@@ -65,18 +65,22 @@ pub fn check_request(
 /// Runs `request`: checks it, reads the provider's `inputs`, loads its demonstration
 /// (recording a task with `renderer`'s frames), builds the provider, and runs Algorithm 1,
 /// reporting progress to `progress`. Execution frames are rendered with `renderer` when the
-/// provider looks at images.
+/// provider looks at images. `pause` is the host's turn (`pipeline::NoPause` natively),
+/// awaited between the recording's steps and at the pipeline's yield points; a run
+/// `cancel`led meanwhile stops there.
 pub async fn run(
     request: &RunRequest,
     renderer: Option<Arc<dyn Renderer + '_>>,
     inputs: ProviderInputs,
     progress: ProgressSink<'_>,
     cancel: &CancelToken,
+    pause: &dyn Pause,
 ) -> Result<RunOutput, EngineError> {
     check_request(request.config.method, &request.provider, request.start_from.is_some())?;
     let prepared = prepare_provider(&request.provider, request.seed, inputs)?;
     let images = request.provider.needs_images();
-    let loaded = load(&request.source, renderer.as_deref(), images, &mut *progress).await?;
+    let source = &request.source;
+    let loaded = load(source, renderer.as_deref(), images, &mut *progress, pause, cancel).await?;
     if request.provider.is_builtin() && loaded.annotations.is_empty() {
         return Err(EngineError::Usage(
             "the built-in provider learns from the demo's annotated action segments (`source.steps`), which this demo does not have: annotate it, or use a VLM provider".into(),
@@ -100,7 +104,9 @@ pub async fn run(
         let method = request.config.method;
         progress(Progress::Started { provider: &label, method: method.name() });
         let mut sink = |e: &Event| progress(Progress::Event(e));
-        pipeline::run(&input, provider.as_ref(), &frames, &request.config, cancel, &mut sink).await
+        let config = &request.config;
+        pipeline::run_pausing(&input, provider.as_ref(), &frames, config, cancel, pause, &mut sink)
+            .await
     };
     Ok(RunOutput { record, loaded })
 }

@@ -2,7 +2,9 @@
 //! style (frames rendered by the edge), or the files of a demo the user brings.
 
 use demo::{Annotations, Demo, DemoFile, Files};
-use record::Style;
+use grading::Task;
+use pipeline::{CancelToken, NoPause, Pause};
+use record::{Recording, Style};
 
 use crate::error::EngineError;
 use crate::frames::Renderer;
@@ -44,12 +46,15 @@ pub const NO_FRAMES_NOTE: &str = "running without frames (this provider does not
 
 /// Loads `source`: a task is recorded (frames rendered by `renderer`; without one, with
 /// placeholder frames when `images_needed` is false, else an error), demo files are read
-/// and validated.
+/// and validated. A recording awaits `pause` between the expert's steps and rendered frames,
+/// and stops there as [`EngineError::Cancelled`] if `cancel` is set.
 pub async fn load(
     source: &Source,
     renderer: Option<&dyn Renderer>,
     images_needed: bool,
     progress: ProgressSink<'_>,
+    pause: &dyn Pause,
+    cancel: &CancelToken,
 ) -> Result<Loaded, EngineError> {
     match source {
         Source::Files(files) => {
@@ -69,10 +74,15 @@ pub async fn load(
                 )));
             }
             let (file, rendered) = match renderer {
-                Some(r) => (record_task(&task, *seed, &style, *fps, r, progress).await?, true),
+                Some(r) => {
+                    let file =
+                        record_pausing(&task, *seed, &style, *fps, r, progress, pause, cancel);
+                    (file.await?, true)
+                }
                 None if !images_needed => {
                     progress(Progress::Note(NO_FRAMES_NOTE));
-                    (record::record_without_images(&task, *seed, &style, *fps)?, false)
+                    let rec = record_expert(&task, *seed, &style, pause, cancel).await?;
+                    (record::without_images(&task, &rec, *fps)?, false)
                 }
                 None => {
                     return Err(EngineError::Render(
@@ -94,15 +104,51 @@ pub async fn load(
 /// Records `task`'s expert in `style` with `seed` and renders its frames at `fps` with
 /// `renderer`, reporting progress.
 pub async fn record_task(
-    task: &grading::Task,
+    task: &Task,
     seed: u64,
     style: &Style,
     fps: f64,
     renderer: &dyn Renderer,
     progress: ProgressSink<'_>,
 ) -> Result<DemoFile, EngineError> {
+    let cancel = CancelToken::new();
+    record_pausing(task, seed, style, fps, renderer, progress, &NoPause, &cancel).await
+}
+
+/// The expert of `task` recorded in `style` with `seed`, awaiting `pause` after each step.
+async fn record_expert(
+    task: &Task,
+    seed: u64,
+    style: &Style,
+    pause: &dyn Pause,
+    cancel: &CancelToken,
+) -> Result<Recording, EngineError> {
+    let mut expert = record::Expert::new(task, seed, style)?;
+    let mut executor = expert.executor();
+    while executor.step().map_err(record::RecordError::from)? {
+        pause.pause().await;
+        if cancel.is_cancelled() {
+            return Err(EngineError::Cancelled);
+        }
+    }
+    let execution = executor.finish();
+    Ok(expert.recording(execution)?)
+}
+
+/// [`record_task`], awaiting `pause` after each expert step and each rendered frame.
+#[allow(clippy::too_many_arguments)] // The recording's inputs and the host's two hooks.
+async fn record_pausing(
+    task: &Task,
+    seed: u64,
+    style: &Style,
+    fps: f64,
+    renderer: &dyn Renderer,
+    progress: ProgressSink<'_>,
+    pause: &dyn Pause,
+    cancel: &CancelToken,
+) -> Result<DemoFile, EngineError> {
     progress(Progress::Recording { task: task.id(), seed });
-    let rec = record::record(task, seed, style)?;
+    let rec = record_expert(task, seed, style, pause, cancel).await?;
     let draft = record::draft(task, &rec, fps);
     let scene = &task.scenario.scene;
     let camera = scene.camera.to_camera();
@@ -115,6 +161,10 @@ pub async fn record_task(
         let picture = sim::frame::frame(scene, sample, camera);
         pngs.push(renderer.png(&picture).await.map_err(EngineError::Render)?);
         progress(Progress::Rendering { done: done + 1, total });
+        pause.pause().await;
+        if cancel.is_cancelled() {
+            return Err(EngineError::Cancelled);
+        }
     }
     Ok(draft.finish(pngs)?)
 }

@@ -5,7 +5,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
 use engine::{EngineError, Progress, ProviderInputs, ProviderSpec, RunRequest, Source};
-use pipeline::{CancelToken, Config, Method};
+use pipeline::{CancelToken, Config, Method, NoPause};
 
 fn request(source: Source, provider: ProviderSpec, method: Method) -> RunRequest {
     RunRequest {
@@ -31,9 +31,9 @@ fn go(
             Progress::Rendering { .. } => "rendering".into(),
         })
     };
-    let out =
-        pipeline::run::ready::now(engine::run(r, None, inputs, &mut sink, &CancelToken::new()))
-            .expect("the built-in provider answers at once");
+    let cancel = CancelToken::new();
+    let out = pipeline::run::ready::now(engine::run(r, None, inputs, &mut sink, &cancel, &NoPause))
+        .expect("the built-in provider answers at once");
     (out, seen)
 }
 
@@ -108,4 +108,52 @@ fn demo_files_are_read_and_their_defects_named() {
     );
     let Err(EngineError::Demo(e)) = out else { panic!("{:?}", out.err()) };
     assert!(!e.defects.is_empty());
+}
+
+/// Counts its pauses and cancels the run at the `cancel_at`th.
+struct CancelAt {
+    cancel: CancelToken,
+    cancel_at: usize,
+    pauses: std::sync::atomic::AtomicUsize,
+}
+
+impl pipeline::Pause for CancelAt {
+    fn pause(&self) -> vlm::BoxFuture<'_, ()> {
+        let n = self.pauses.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        if n == self.cancel_at {
+            self.cancel.cancel();
+        }
+        Box::pin(std::future::ready(()))
+    }
+}
+
+#[test]
+fn a_cancel_at_a_pause_stops_the_recording_or_the_pipeline_there() {
+    let source = Source::Task { id: "check-oil".into(), seed: 0, style: "human".into(), fps: 5.0 };
+    let r = request(source, ProviderSpec::Builtin, Method::PddlArt);
+    let run = |cancel_at| {
+        let cancel = CancelToken::new();
+        let pause = CancelAt { cancel: cancel.clone(), cancel_at, pauses: Default::default() };
+        let out = pipeline::run::ready::now(engine::run(
+            &r,
+            None,
+            ProviderInputs::default(),
+            &mut |_| {},
+            &cancel,
+            &pause,
+        ))
+        .expect("the built-in provider answers at once");
+        (out, pause.pauses.into_inner())
+    };
+    let (out, pauses) = run(0);
+    let plan_steps = out.unwrap().loaded.annotations.steps.len();
+    assert!(pauses > plan_steps, "{pauses} pauses: the expert's steps and the pipeline's");
+    // The first pause is after the expert's first step: the recording stops.
+    let (out, n) = run(1);
+    assert!(matches!(out, Err(EngineError::Cancelled)), "{:?}", out.err());
+    assert_eq!(n, 1);
+    // The last pause is in the pipeline: the run ends with its record, cancelled.
+    let (out, n) = run(pauses);
+    assert_eq!(out.unwrap().record.result.stopped.as_deref(), Some("cancelled"));
+    assert_eq!(n, pauses);
 }

@@ -2,8 +2,11 @@
 //! JSON, compiled to WebAssembly with wasm-bindgen. The same JSON as `pddl-art --json`.
 //!
 //! **API boundary.** No I/O and no clock: time limits are the caller's, through the
-//! expansion budget (a Web Worker is stopped from outside by terminating it).
+//! expansion budget (a Web Worker is stopped from outside by terminating it, or cancelled by
+//! a message the worker reads at a run's pauses, `macrotask`).
 
+#[cfg(target_arch = "wasm32")]
+pub mod macrotask;
 pub mod session;
 pub mod tracks;
 
@@ -193,7 +196,8 @@ impl WorkerSession {
             // A post that throws (a closed port) has nowhere to report to.
             let _ = post.call1(&wasm_bindgen::JsValue::NULL, &message.to_json().into());
         });
-        WorkerSession { session: session::Session::new(session::build_id()), post }
+        let pause = std::rc::Rc::new(macrotask::Macrotask);
+        WorkerSession { session: session::Session::new(session::build_id(), pause), post }
     }
 
     /// Handles one message from the page.

@@ -10,7 +10,7 @@ use std::future::Future;
 use std::pin::Pin;
 
 use engine::{EngineError, Progress, ProviderInputs, ProviderSpec, RunRequest, Source};
-use pipeline::{CancelToken, Config, PddlPair};
+use pipeline::{CancelToken, Config, Pause, PddlPair};
 use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSummary, ToWorker};
 
 /// Where the worker's messages go (`postMessage` in the browser, a list in tests). Native
@@ -36,6 +36,8 @@ pub fn build_id() -> String {
 /// One page's conversation with the worker.
 pub struct Session {
     build: String,
+    /// The host's turn, at the run's yield points.
+    pause: std::rc::Rc<dyn Pause>,
     state: RefCell<State>,
 }
 
@@ -47,9 +49,9 @@ struct State {
 }
 
 impl Session {
-    /// A session of the worker built as `build`.
-    pub fn new(build: impl Into<String>) -> std::rc::Rc<Session> {
-        std::rc::Rc::new(Session { build: build.into(), state: RefCell::default() })
+    /// A session of the worker built as `build`, whose runs pause through `pause`.
+    pub fn new(build: impl Into<String>, pause: std::rc::Rc<dyn Pause>) -> std::rc::Rc<Session> {
+        std::rc::Rc::new(Session { build: build.into(), pause, state: RefCell::default() })
     }
 
     /// Handles one message: answers go to `post` now; a run is returned as a future that
@@ -119,9 +121,16 @@ impl Session {
         Some(Box::pin(async move {
             let sink_post = post.clone();
             let mut sink = move |progress: Progress<'_>| sink_post(progress_message(run, progress));
-            let result =
-                engine::run(&request, None, ProviderInputs::default(), &mut sink, &cancel).await;
+            let inputs = ProviderInputs::default();
+            let pause = &*session.pause;
+            let result = engine::run(&request, None, inputs, &mut sink, &cancel, pause).await;
             session.state.borrow_mut().runs.remove(&run);
+            // Whatever the run got to, a cancelled run is not a result.
+            if cancel.is_cancelled() {
+                let message = "the run was cancelled".to_owned();
+                post(FromWorker::Failed { run, kind: FailureKind::Cancelled, message });
+                return;
+            }
             let output = match result {
                 Ok(output) => output,
                 Err(e) => {
@@ -236,13 +245,17 @@ fn failure_kind(error: &EngineError) -> FailureKind {
         EngineError::Demo(_) | EngineError::Archive(_) => FailureKind::Demo,
         EngineError::Render(_) => FailureKind::Render,
         EngineError::Record(_) => FailureKind::Internal,
+        EngineError::Cancelled => FailureKind::Cancelled,
     }
 }
 
 #[cfg(all(test, not(target_arch = "wasm32")))]
 #[allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 mod tests {
+    use std::rc::Rc;
     use std::sync::{Arc, Mutex};
+
+    use pipeline::NoPause;
 
     use super::*;
 
@@ -259,7 +272,7 @@ mod tests {
     #[test]
     fn a_stale_page_is_refused_and_stays_refused() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         assert!(session.handle(&hello("b0"), &post).is_none());
         assert!(session.handle(&ToWorker::ListTasks.to_json(), &post).is_none());
         let seen = seen.lock().unwrap();
@@ -272,7 +285,7 @@ mod tests {
     #[test]
     fn nothing_is_answered_before_the_hello_and_garbage_is_named() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         session.handle(&ToWorker::ListTasks.to_json(), &post);
         session.handle("{not json", &post);
         session.handle(&hello("b1"), &post);
@@ -291,7 +304,7 @@ mod tests {
     #[test]
     fn an_offline_run_posts_its_progress_events_and_record() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         session.handle(&hello("b1"), &post);
         let start = ToWorker::Start {
             run: 3,
@@ -349,7 +362,7 @@ mod tests {
     #[test]
     fn bad_requests_fail_with_their_kind_and_message() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         session.handle(&hello("b1"), &post);
         let mut start = StartRun::offline(RunSource::Zip { bytes: b"not a zip".to_vec() });
         assert!(

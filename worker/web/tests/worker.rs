@@ -1,6 +1,7 @@
 //! The engine's worker session in a dedicated Web Worker, as the page drives it: the hello
-//! (a stale build refused), the task list, and an offline run on check oil to its record,
-//! every message through the JavaScript poster as JSON text.
+//! (a stale build refused), the task list, an offline run on check oil to its record, and a
+//! cancel posted during a run read at its next pause: every message through the JavaScript
+//! poster as JSON text.
 
 #![cfg(target_arch = "wasm32")]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
@@ -9,10 +10,10 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use pddl_art_web::WorkerSession;
-use protocol::{FromWorker, RunSource, StartRun, ToWorker};
+use protocol::{FailureKind, FromWorker, RunSource, StartRun, ToWorker};
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::Closure;
-use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
+use wasm_bindgen_test::{console_log, wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_dedicated_worker);
 
@@ -29,15 +30,6 @@ fn session() -> (WorkerSession, Seen, Closure<dyn Fn(String)>) {
     });
     let session = WorkerSession::new(post.as_ref().unchecked_ref::<js_sys::Function>().clone());
     (session, seen, post)
-}
-
-/// Lets the browser's event loop run the spawned run (the offline run never waits, so a few
-/// turns of the microtask queue finish it).
-async fn turns(n: usize) {
-    for _ in 0..n {
-        let resolved = js_sys::Promise::resolve(&wasm_bindgen::JsValue::NULL);
-        let _ = wasm_bindgen_futures::JsFuture::from(resolved).await;
-    }
 }
 
 fn hello(build: &str) -> String {
@@ -69,12 +61,114 @@ async fn an_offline_run_in_the_worker_ends_with_its_record() {
         }),
     };
     worker.handle(&start.to_json());
-    turns(50).await;
+    let ended =
+        |m: &FromWorker| matches!(m, FromWorker::Finished { .. } | FromWorker::Failed { .. });
+    until(&seen, |all| all.iter().any(ended)).await;
     let seen = seen.borrow();
     assert!(matches!(&seen[0], FromWorker::Ready { .. }), "{:?}", seen.first());
     assert!(matches!(&seen[1], FromWorker::Tasks { tasks } if tasks.len() >= 6));
-    let Some(FromWorker::Finished { run: 1, record }) = seen.last() else {
-        panic!("the run did not finish: {:?}", seen.last());
+    // The record, then the 3D view's tracks.
+    let [.., FromWorker::Finished { run: 1, record }, FromWorker::Tracks { run: 1, .. }] =
+        &seen[..]
+    else {
+        panic!("the run did not finish with its record and tracks ({} messages)", seen.len());
     };
     assert_eq!(record["result"]["plan"].as_array().map(Vec::len), Some(5));
+}
+
+/// The worker's global scope (`self`).
+fn global() -> js_sys::Object {
+    js_sys::global()
+}
+
+/// `self.<name>` as a function.
+fn global_function(name: &str) -> js_sys::Function {
+    js_sys::Reflect::get(&global(), &name.into()).unwrap().unchecked_into()
+}
+
+/// `performance.now()`, in milliseconds.
+fn now_ms() -> f64 {
+    let performance = js_sys::Reflect::get(&global(), &"performance".into()).unwrap();
+    let now: js_sys::Function =
+        js_sys::Reflect::get(&performance, &"now".into()).unwrap().unchecked_into();
+    now.call0(&performance).unwrap().as_f64().unwrap()
+}
+
+/// Waits `ms` milliseconds (a macrotask: the spawned run gets its turns).
+async fn sleep(ms: i32) {
+    let wait = js_sys::Promise::new(&mut |resolve, _reject| {
+        global_function("setTimeout").call2(&global(), &resolve, &ms.into()).unwrap();
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(wait).await;
+}
+
+/// Lets the browser's event loop run the spawned run (it pauses on macrotasks) until `done`
+/// holds of the messages seen, or about ten seconds pass; when it did, in milliseconds
+/// (`performance.now()`).
+async fn until(seen: &Seen, done: impl Fn(&[FromWorker]) -> bool) -> Option<f64> {
+    for _ in 0..3000 {
+        if done(&seen.borrow()) {
+            return Some(now_ms());
+        }
+        sleep(1).await;
+    }
+    None
+}
+
+/// Starts an offline run of cooking prep 2 and, from a macrotask (as the page's message would
+/// arrive), cancels it once `events` pipeline events have been posted (0: 20 ms after the
+/// start, while the demo is recorded). Checks that it ends as cancelled, with no record;
+/// returns the milliseconds from the cancel to the end, and the events posted before it.
+async fn cancel_after(events: usize) -> (f64, usize) {
+    let (worker, seen, _post) = session();
+    worker.handle(&hello(&WorkerSession::build_id()));
+    let start = ToWorker::Start {
+        run: 2,
+        request: StartRun::offline(RunSource::Task {
+            id: "cooking-prep-2".into(),
+            seed: 0,
+            style: "human".into(),
+            fps: 5.0,
+        }),
+    };
+    worker.handle(&start.to_json());
+    let is_event = |m: &FromWorker| matches!(m, FromWorker::Event { run: 2, .. });
+    if events == 0 {
+        sleep(20).await;
+    } else {
+        until(&seen, |all| all.iter().filter(|m| is_event(m)).count() >= events).await;
+    }
+    let cancelled_at = now_ms();
+    worker.handle(&ToWorker::Cancel { run: 2 }.to_json());
+    let ended = |m: &FromWorker| {
+        matches!(m, FromWorker::Failed { run: 2, .. } | FromWorker::Finished { run: 2, .. })
+    };
+    let ended_at = until(&seen, |all| all.iter().any(ended)).await.expect("the run ended");
+    let seen = seen.borrow();
+    let end = seen.iter().position(ended).expect("the run ended");
+    assert!(
+        matches!(&seen[end], FromWorker::Failed { run: 2, kind: FailureKind::Cancelled, .. }),
+        "{:?}",
+        seen[end]
+    );
+    assert!(
+        !seen.iter().any(|m| matches!(m, FromWorker::Finished { .. } | FromWorker::Tracks { .. }))
+    );
+    // It was cancelled during the run: the run had posted its progress.
+    assert!(seen[..end].iter().any(|m| matches!(m, FromWorker::Progress { run: 2, .. })));
+    (ended_at - cancelled_at, seen[..end].iter().filter(|m| is_event(m)).count())
+}
+
+#[wasm_bindgen_test]
+async fn a_cancel_posted_while_the_demo_is_recorded_ends_the_run() {
+    let (latency_ms, events) = cancel_after(0).await;
+    assert_eq!(events, 0, "cancelled before the pipeline started");
+    console_log!("cancel during the recording acknowledged in {latency_ms:.0} ms");
+}
+
+#[wasm_bindgen_test]
+async fn a_cancel_posted_during_the_pipeline_ends_the_run() {
+    let (latency_ms, events) = cancel_after(60).await;
+    assert!(events >= 60, "{events} events");
+    console_log!("cancel after {events} events acknowledged in {latency_ms:.0} ms");
 }
