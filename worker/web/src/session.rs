@@ -10,7 +10,7 @@ use std::future::Future;
 use std::pin::Pin;
 
 use engine::{EngineError, Progress, ProviderInputs, ProviderSpec, RunRequest, Source};
-use pipeline::{CancelToken, Config, PddlPair};
+use pipeline::{CancelToken, Config, Pause, PddlPair};
 use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSummary, ToWorker};
 
 /// Where the worker's messages go (`postMessage` in the browser, a list in tests). Native
@@ -36,6 +36,8 @@ pub fn build_id() -> String {
 /// One page's conversation with the worker.
 pub struct Session {
     build: String,
+    /// The host's turn, at the run's yield points.
+    pause: std::rc::Rc<dyn Pause>,
     state: RefCell<State>,
 }
 
@@ -47,9 +49,9 @@ struct State {
 }
 
 impl Session {
-    /// A session of the worker built as `build`.
-    pub fn new(build: impl Into<String>) -> std::rc::Rc<Session> {
-        std::rc::Rc::new(Session { build: build.into(), state: RefCell::default() })
+    /// A session of the worker built as `build`, whose runs pause through `pause`.
+    pub fn new(build: impl Into<String>, pause: std::rc::Rc<dyn Pause>) -> std::rc::Rc<Session> {
+        std::rc::Rc::new(Session { build: build.into(), pause, state: RefCell::default() })
     }
 
     /// Handles one message: answers go to `post` now; a run is returned as a future that
@@ -103,7 +105,7 @@ impl Session {
             }
             ToWorker::Start { run, request } => self.start(run, request, post.clone()),
             ToWorker::TracksOf { run, record, source } => {
-                tracks_of(run, record, source, post.clone())
+                tracks_of(run, record, source, post.clone(), self.pause.clone())
             }
         }
     }
@@ -122,9 +124,16 @@ impl Session {
         Some(Box::pin(async move {
             let sink_post = post.clone();
             let mut sink = move |progress: Progress<'_>| sink_post(progress_message(run, progress));
-            let result =
-                engine::run(&request, None, ProviderInputs::default(), &mut sink, &cancel).await;
+            let inputs = ProviderInputs::default();
+            let pause = &*session.pause;
+            let result = engine::run(&request, None, inputs, &mut sink, &cancel, pause).await;
             session.state.borrow_mut().runs.remove(&run);
+            // Whatever the run got to, a cancelled run is not a result.
+            if cancel.is_cancelled() {
+                let message = "the run was cancelled".to_owned();
+                post(FromWorker::Failed { run, kind: FailureKind::Cancelled, message });
+                return;
+            }
             let output = match result {
                 Ok(output) => output,
                 Err(e) => {
@@ -205,6 +214,7 @@ fn tracks_of(
     record: serde_json::Value,
     source: RunSource,
     post: Post,
+    pause: std::rc::Rc<dyn Pause>,
 ) -> Option<RunFuture> {
     let read = serde_json::from_value::<pipeline::RunRecord>(record)
         .map_err(|e| {
@@ -220,7 +230,8 @@ fn tracks_of(
     };
     Some(Box::pin(async move {
         let mut quiet = |_: Progress<'_>| {};
-        let loaded = match engine::load(&source, None, false, &mut quiet).await {
+        let never = CancelToken::new();
+        let loaded = match engine::load(&source, None, false, &mut quiet, &*pause, &never).await {
             Ok(loaded) => loaded,
             Err(e) => {
                 post(FromWorker::Failed { run, kind: failure_kind(&e), message: e.to_string() });
@@ -292,13 +303,17 @@ fn failure_kind(error: &EngineError) -> FailureKind {
         EngineError::Demo(_) | EngineError::Archive(_) => FailureKind::Demo,
         EngineError::Render(_) => FailureKind::Render,
         EngineError::Record(_) => FailureKind::Internal,
+        EngineError::Cancelled => FailureKind::Cancelled,
     }
 }
 
 #[cfg(all(test, not(target_arch = "wasm32")))]
 #[allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 mod tests {
+    use std::rc::Rc;
     use std::sync::{Arc, Mutex};
+
+    use pipeline::NoPause;
 
     use super::*;
 
@@ -315,7 +330,7 @@ mod tests {
     #[test]
     fn a_stale_page_is_refused_and_stays_refused() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         assert!(session.handle(&hello("b0"), &post).is_none());
         assert!(session.handle(&ToWorker::ListTasks.to_json(), &post).is_none());
         let seen = seen.lock().unwrap();
@@ -328,7 +343,7 @@ mod tests {
     #[test]
     fn nothing_is_answered_before_the_hello_and_garbage_is_named() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         session.handle(&ToWorker::ListTasks.to_json(), &post);
         session.handle("{not json", &post);
         session.handle(&hello("b1"), &post);
@@ -351,7 +366,7 @@ mod tests {
     #[test]
     fn a_record_gets_its_tracks_back_and_another_demo_is_said() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         session.handle(&hello("b1"), &post);
         let start = ToWorker::Start { run: 1, request: StartRun::offline(check_oil(0)) };
         pipeline::run::ready::now(session.handle(&start.to_json(), &post).expect("a run"))
@@ -401,7 +416,7 @@ mod tests {
     #[test]
     fn an_offline_run_posts_its_progress_events_and_record() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         session.handle(&hello("b1"), &post);
         let start = ToWorker::Start {
             run: 3,
@@ -473,7 +488,7 @@ mod tests {
     #[test]
     fn bad_requests_fail_with_their_kind_and_message() {
         let (post, seen) = posts();
-        let session = Session::new("b1");
+        let session = Session::new("b1", Rc::new(NoPause));
         session.handle(&hello("b1"), &post);
         let mut start = StartRun::offline(RunSource::Zip { bytes: b"not a zip".to_vec() });
         assert!(
