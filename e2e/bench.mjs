@@ -56,6 +56,22 @@ try {
   });
   row('offline PDDL-ART run of cooking prep II', ms(run), '<= 3000 ms', run <= 3000);
 
+  // Scrubbing: 30 seeks of 10 frames on the demo track, each from the seek to its frame drawn
+  // (the page's pddl-art:scrub measures).
+  await p.locator('#timeline').waitFor({ timeout: 30000 });
+  await p.focus('#timeline');
+  await p.evaluate(() => performance.clearMeasures('pddl-art:scrub'));
+  const drawn = () => p.$eval('#view3d-canvas', (el) => Number(el.dataset.drawn));
+  for (let k = 0; k < 30; k += 1) {
+    const before = await drawn();
+    await p.keyboard.press(k < 15 ? 'Shift+ArrowRight' : 'Shift+ArrowLeft');
+    await p.waitForFunction((n) => Number(document.querySelector('#view3d-canvas').dataset.drawn) > n, before);
+  }
+  const scrub = await p.evaluate(() => performance.getEntriesByName('pddl-art:scrub').map((m) => m.duration));
+  scrub.sort((a, b) => a - b);
+  const p95 = scrub.length ? scrub[Math.min(scrub.length - 1, Math.floor(scrub.length * 0.95))] : undefined;
+  row(`scrubbing p95 (${scrub.length} seeks)`, ms(p95), '<= 50 ms', p95 <= 50);
+
   await p.click('#start');
   await p.locator('li[data-state="running"]').first().waitFor({ timeout: 30000 });
   const t0 = Date.now();
