@@ -23,6 +23,11 @@ const canvas = '#view3d-canvas';
 /** The canvas as the screen shows it: RGBA pixels of an element screenshot, decoded in the page. */
 async function canvasPixels(page, name) {
   const png = await page.locator(canvas).screenshot(shots ? { path: path.join(shots, `${name}.png`) } : {});
+  return decodePng(page, png);
+}
+
+/** A PNG's RGBA pixels, decoded in the page. */
+function decodePng(page, png) {
   return page.evaluate(async (b64) => {
     const blob = await (await fetch(`data:image/png;base64,${b64}`)).blob();
     const bitmap = await createImageBitmap(blob);
@@ -203,13 +208,7 @@ test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys'
   assert.equal(png.subarray(1, 4).toString('latin1'), 'PNG');
   const [w, h] = [png.readUInt32BE(16), png.readUInt32BE(20)];
   assert.deepEqual([w, h], await page.$eval(canvas, (el) => [el.width, el.height]));
-  const saved = await page.evaluate(async (b64) => {
-    const bitmap = await createImageBitmap(await (await fetch(`data:image/png;base64,${b64}`)).blob());
-    const c = new OffscreenCanvas(bitmap.width, bitmap.height);
-    const ctx = c.getContext('2d');
-    ctx.drawImage(bitmap, 0, 0);
-    return { width: bitmap.width, height: bitmap.height, data: Array.from(ctx.getImageData(0, 0, bitmap.width, bitmap.height).data) };
-  }, png.toString('base64'));
+  const saved = await decodePng(page, png);
   // The scene on its background: neither a cleared buffer (all background) nor an unread
   // one (transparent black, no background at all).
   const savedShare = drawnShare(saved);

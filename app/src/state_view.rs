@@ -31,7 +31,7 @@ pub fn step_at(
 }
 
 /// What the panel shows for `step` (none: the end state).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Shown {
     /// The heading.
     pub title: String,
@@ -64,18 +64,11 @@ pub fn shown(states: &PlanStates, names: &[String], step: Option<usize>) -> Show
                 "Step {} was not simulated (an earlier step could not apply)",
                 step.unwrap_or_default() + 1
             ),
-            atoms: Vec::new(),
-            added: Vec::new(),
-            deleted: Vec::new(),
-            unsatisfied: Vec::new(),
+            ..Shown::default()
         },
-        None => Shown {
-            title: "After the plan".into(),
-            atoms: states.end.clone(),
-            added: Vec::new(),
-            deleted: Vec::new(),
-            unsatisfied: Vec::new(),
-        },
+        None => {
+            Shown { title: "After the plan".into(), atoms: states.end.clone(), ..Shown::default() }
+        }
     }
 }
 
