@@ -16,7 +16,8 @@ onmessage = (event) => {
 
 init().then(
   () => {
-    session = new WorkerSession((message) => postMessage(message));
+    // Models are reached through the proxy that served this worker (its /v1).
+    session = new WorkerSession((message) => postMessage(message), self.location.origin);
     for (const text of queue.splice(0)) {
       session.handle(text);
     }

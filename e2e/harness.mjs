@@ -46,20 +46,26 @@ export async function scratch(prefix) {
 
 /**
  * Starts the proxy serving dist/ with a fresh runs database in `dir`; `limits` become its
- * config's `[limits]` table. Resolves to { child, url }.
+ * config's `[limits]` table, `config` (TOML text, such as `[[endpoint]]` tables) is added to
+ * the config, and `env` is the whole environment besides PATH (no key of the user's leaks
+ * in). Resolves to { child, url }.
  */
-export async function startProxy(dir, limits = {}) {
+export async function startProxy(dir, limits = {}, { config: extra = '', env = {} } = {}) {
   assert.ok(existsSync(path.join(dist, 'index.html')), 'dist/ is missing: run app/build.sh');
   assert.ok(existsSync(proxyBin), `${proxyBin} is missing: cargo build --release -p pddl-art-proxy`);
   const args = ['--listen', '127.0.0.1:0', '--app-dir', dist, '--runs-db', path.join(dir, 'runs.sqlite3')];
-  if (Object.keys(limits).length > 0) {
+  if (Object.keys(limits).length > 0 || extra) {
     const config = path.join(dir, 'proxy.toml');
     const lines = Object.entries(limits).map(([k, v]) => `${k} = ${v}`);
-    await writeFile(config, `[limits]\n${lines.join('\n')}\n`);
+    const table = lines.length > 0 ? `[limits]\n${lines.join('\n')}\n` : '';
+    await writeFile(config, `${extra}\n${table}`);
     args.push('--config', config);
   }
   return new Promise((resolve, reject) => {
-    const child = spawn(proxyBin, args, { stdio: ['ignore', 'pipe', 'pipe'] });
+    const child = spawn(proxyBin, args, {
+      stdio: ['ignore', 'pipe', 'pipe'],
+      env: { PATH: process.env.PATH, ...env },
+    });
     let out = '';
     let err = '';
     const timer = setTimeout(() => reject(new Error(`the proxy did not start:\n${out}\n${err}`)), 15000);

@@ -164,7 +164,8 @@ test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys'
   await page.click('#plan li:nth-child(3) .step-link');
   assert.equal(await selected(), '2');
   assert.equal(await page.getAttribute('#plan li:nth-child(3) .step-link', 'aria-pressed'), 'true');
-  assert.equal(await page.locator('li[data-stage="cross_validation"] .step-link.selected').count(), 1);
+  // In the stages: the step's segment line and its predicate question's exchange.
+  assert.equal(await page.locator('li[data-stage="cross_validation"] .step-link.selected').count(), 2);
   assert.equal(await page.locator('#predicates tbody.selected').getAttribute('data-step'), '2');
   const rows = await page.locator('#predicates tbody[data-step="2"] tr').count();
   assert.ok(rows >= 2, `step 3 has ${rows} predicate rows`);

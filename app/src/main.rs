@@ -6,11 +6,15 @@
 mod highlight;
 mod link;
 mod model;
+// The list is fetched in the browser only.
+#[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
+mod models;
 // Natively the page only compiles, and the 3D view's drawing path (the camera control, the
 // scene it composes) is the browser's alone: it would read as dead code there.
 #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
 mod orbit;
 mod page;
+mod painter;
 mod pddl_view;
 mod playback;
 mod predicates;

@@ -49,7 +49,7 @@ pub struct StageRow {
 
 /// One thing that happened in a stage: a line, and text shown as it is (diagnostics, a
 /// diff), if any.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Detail {
     /// The line.
     pub line: String,
@@ -57,23 +57,106 @@ pub struct Detail {
     pub block: Option<String>,
     /// The plan step it is about, from 1 (choosing the line selects the step).
     pub step: Option<usize>,
+    /// A model exchange, shown folded under the line: what was asked, the frames shown, the
+    /// reply, the tool calls and their results.
+    pub exchange: Option<String>,
 }
 
 impl Detail {
     fn of_step(step: u64, line: String) -> Detail {
-        Detail { line, block: None, step: usize::try_from(step).ok().filter(|&s| s > 0) }
+        Detail { line, step: usize::try_from(step).ok().filter(|&s| s > 0), ..Detail::default() }
     }
 }
 
 impl From<String> for Detail {
     fn from(line: String) -> Detail {
-        Detail { line, block: None, step: None }
+        Detail { line, ..Detail::default() }
     }
 }
 
 impl From<&str> for Detail {
     fn from(line: &str) -> Detail {
-        Detail { line: line.to_owned(), block: None, step: None }
+        Detail { line: line.to_owned(), ..Detail::default() }
+    }
+}
+
+/// An `asked` event as a stage's line and its folded exchange. The question is the record's
+/// (the prompt's wording is the provider's: `assets/prompts/`); the task text every question
+/// repeats is left out, and frames are named by reference (the pictures stay in the worker).
+fn exchange(event: &Value) -> Detail {
+    let question = &event["question"];
+    let asked = text(&question["stage"]).replace('_', " ");
+    let mut frames = Vec::new();
+    collect_frames(question, &mut frames);
+    let reply = &event["reply"]["Ok"];
+    let calls = reply["tool_calls"].as_array().map_or(&[][..], Vec::as_slice);
+    let tokens =
+        (reply["input_tokens"].as_u64().unwrap_or(0), reply["output_tokens"].as_u64().unwrap_or(0));
+    let step = question["step"].as_u64().and_then(|s| usize::try_from(s).ok()).filter(|&s| s > 0);
+    let mut line = format!("asked: {asked}");
+    if let Some(step) = step {
+        line.push_str(&format!(" of step {step}"));
+    }
+    if !frames.is_empty() {
+        line.push_str(&format!(", {} frame(s) shown", frames.len()));
+    }
+    if !calls.is_empty() {
+        line.push_str(&format!(", {} tool call(s)", calls.len()));
+    }
+    if tokens != (0, 0) {
+        line.push_str(&format!(", {} tokens in, {} out", tokens.0, tokens.1));
+    }
+    let mut shown = question.clone();
+    if let Some(fields) = shown.as_object_mut() {
+        fields.remove("task");
+        fields.remove("stage");
+    }
+    let mut folded = String::from("Asked\n");
+    folded.push_str(&serde_json::to_string_pretty(&shown).unwrap_or_default());
+    if !frames.is_empty() {
+        folded.push_str("\n\nFrames shown\n");
+        folded.push_str(&frames.join(", "));
+    }
+    for call in calls {
+        let result = match call["result"].get("Ok") {
+            Some(ok) => ok.to_string(),
+            None => format!("error: {}", text(&call["result"]["Err"])),
+        };
+        folded.push_str(&format!(
+            "\n\nTool call {}({})\n→ {result}",
+            text(&call["name"]),
+            call["arguments"]
+        ));
+    }
+    folded.push_str("\n\nReply\n");
+    match event["reply"].get("Err") {
+        Some(error) => folded.push_str(&format!(
+            "(none: {})",
+            error.as_str().map_or_else(|| error.to_string(), str::to_owned)
+        )),
+        None => folded.push_str(text(&reply["text"])),
+    }
+    Detail { line, step, exchange: Some(folded), ..Detail::default() }
+}
+
+/// The frames a question refers to (`{"of": "demo", "index", "sample"}` and
+/// `{"of": "execution", "sample"}`), in words, in order.
+fn collect_frames(value: &Value, out: &mut Vec<String>) {
+    match value {
+        Value::Object(fields) => match fields.get("of").and_then(Value::as_str) {
+            Some("demo") => {
+                out.push(format!("demo frame {}", fields.get("index").unwrap_or(&Value::Null)))
+            }
+            Some("execution") => {
+                out.push(format!(
+                    "execution sample {}",
+                    fields.get("sample").unwrap_or(&Value::Null)
+                ));
+            }
+            _ => fields.values().for_each(|v| collect_frames(v, out)),
+        },
+        Value::Array(items) => items.iter().for_each(|v| collect_frames(v, out)),
+        _ => {}
     }
 }
 
@@ -250,7 +333,7 @@ impl RunView {
                     .unwrap_or_default();
                 let check = v["corrects"].as_str().map(str::to_owned);
                 let block = (!diff.is_empty()).then(|| diff.trim_end().to_owned());
-                self.note(check.as_deref(), Detail { line, block, step: None });
+                self.note(check.as_deref(), Detail { line, block, ..Detail::default() });
             }
             "syntax" => {
                 let report = &event["report"];
@@ -267,7 +350,7 @@ impl RunView {
                 );
                 let rendered = text(&report["rendered"]).trim_end();
                 let block = (!rendered.is_empty()).then(|| rendered.to_owned());
-                self.note(Some("syntax"), Detail { line, block, step: None });
+                self.note(Some("syntax"), Detail { line, block, ..Detail::default() });
             }
             "planner" => {
                 let report = &event["report"];
@@ -358,6 +441,7 @@ impl RunView {
                 self.note(None, format!("unusable reply: {}", text(&event["reason"])));
             }
             "asked" => {
+                self.note(None, exchange(event));
                 if let Some(error) = event["reply"].get("Err") {
                     let error = error.as_str().map_or_else(|| error.to_string(), str::to_owned);
                     self.note(None, format!("the provider failed: {error}"));
@@ -494,6 +578,36 @@ mod tests {
             "step 1 (grasp cap): matched the demo at 1.0–2.2 s; predicates: agrees"
         );
         assert_eq!(details[1].line, "step 2: disagrees: (holding cap) is false");
+    }
+
+    #[test]
+    fn a_model_exchange_is_a_line_with_the_question_frames_tools_and_reply_folded() {
+        let mut run = RunView::new("pddl-art");
+        run.apply(&json!({"event": "stage_started", "stage": "cross_validation"}));
+        run.apply(&json!({"event": "asked", "question": {
+            "stage": "evaluate_predicates", "task": {"description": "long"}, "step": 2,
+            "demo": [{"of": "demo", "index": 4, "sample": 40}],
+            "execution": [{"of": "execution", "sample": 310}]
+        }, "reply": {"Ok": {"text": "{\"verdicts\": []}", "input_tokens": 900, "output_tokens": 40,
+            "tool_calls": [{"name": "proximity", "arguments": {"a": "cap"}, "result": {"Ok": 0.02}},
+                           {"name": "temporal", "arguments": {}, "result": {"Err": "no such atom"}}]}}}));
+        run.apply(&json!({"event": "asked", "question": {"stage": "generate", "keyframes": []},
+            "reply": {"Err": "timeout"}}));
+        let details = &run.stages[6].details;
+        assert_eq!(
+            details[0].line,
+            "asked: evaluate predicates of step 2, 2 frame(s) shown, 2 tool call(s), 900 tokens in, 40 out"
+        );
+        assert_eq!(details[0].step, Some(2));
+        let folded = details[0].exchange.as_deref().unwrap();
+        assert!(!folded.contains("long"), "the task text is left out: {folded}");
+        assert!(folded.contains("Frames shown\ndemo frame 4, execution sample 310"), "{folded}");
+        assert!(folded.contains("Tool call proximity({\"a\":\"cap\"})\n→ 0.02"), "{folded}");
+        assert!(folded.contains("→ error: no such atom"), "{folded}");
+        assert!(folded.ends_with("Reply\n{\"verdicts\": []}"), "{folded}");
+        assert_eq!(details[1].line, "asked: generate");
+        assert!(details[1].exchange.as_deref().unwrap().ends_with("Reply\n(none: timeout)"));
+        assert_eq!(details[2].line, "the provider failed: timeout");
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The page: inputs, the live stages, the result. One [`State`] of signals, fed by the
 //! worker's messages ([`State::receive`]) and the user's buttons.
 
+use std::rc::Rc;
 use std::time::Duration;
 
 use leptos::prelude::*;
@@ -9,6 +10,8 @@ use serde_json::Value;
 
 use crate::link::{self, Incoming, Link};
 use crate::model::{RunResult, RunView};
+use crate::models;
+use crate::painter::Painter;
 use crate::pddl_view;
 use crate::predicates::{self, StepChecks};
 use crate::share::{self, Fragment, Inputs, Shared};
@@ -112,6 +115,10 @@ pub(crate) struct State {
     problem: RwSignal<Option<Problem>>,
     /// A notice about the inputs or the opened run (an engine-version mismatch).
     notice: RwSignal<Option<String>>,
+    /// The models the proxy offers (none until its list arrives).
+    models: RwSignal<models::Catalog>,
+    /// Draws the frames the worker's model runs show their model.
+    painter: StoredValue<Option<Rc<Painter>>, LocalStorage>,
     /// The events of the run shown (live or replayed).
     events: StoredValue<Vec<Value>>,
     /// Its PDDL versions.
@@ -151,6 +158,9 @@ fn demo_bytes(source: &RunSource) -> usize {
     }
 }
 
+/// How a frame count starts (counts replace each other in the notes).
+const RENDERING: &str = "Rendering frames: ";
+
 fn kind_word(kind: FailureKind) -> &'static str {
     match kind {
         FailureKind::Usage => "Cannot run as asked",
@@ -167,7 +177,7 @@ fn progress_text(progress: &RunProgress) -> String {
         RunProgress::Recording { task, seed } => {
             format!("Recording the expert demonstration of {task} (seed {seed})")
         }
-        RunProgress::Rendering { done, total } => format!("Rendering frames: {done} of {total}"),
+        RunProgress::Rendering { done, total } => format!("{RENDERING}{done} of {total}"),
         RunProgress::Note { text } => text.clone(),
         RunProgress::Started { provider, method } => {
             format!("Pipeline started: {method} with {provider}")
@@ -197,6 +207,8 @@ impl State {
             finished: RwSignal::new(None),
             problem: RwSignal::new(None),
             notice: RwSignal::new(None),
+            models: RwSignal::new(models::Catalog::default()),
+            painter: StoredValue::new_local(None),
             events: StoredValue::new(Vec::new()),
             versions: RwSignal::new(Vec::new()),
             predicates: RwSignal::new(Vec::new()),
@@ -218,6 +230,7 @@ impl State {
     fn connect(self) {
         self.phase.set(Phase::Loading);
         self.link.set_value(None);
+        self.painter.set_value(Some(Rc::new(Painter::new(Rc::new(move |m| self.send(&m))))));
         match Link::spawn(WORKER_URL, move |incoming| self.receive(incoming)) {
             Ok(link) => self.link.set_value(Some(link)),
             Err(e) => self.phase.set(Phase::Broken(e)),
@@ -294,7 +307,28 @@ impl State {
                 }
             }
             FromWorker::Progress { run, progress } if self.mine(run) => {
-                self.notes.update(|n| n.push(progress_text(&progress)));
+                let text = progress_text(&progress);
+                self.notes.update(|n| match n.last_mut() {
+                    // Frame counts replace each other: one line that counts up.
+                    Some(last)
+                        if matches!(progress, RunProgress::Rendering { .. })
+                            && last.starts_with(RENDERING) =>
+                    {
+                        *last = text;
+                    }
+                    _ => n.push(text),
+                });
+            }
+            FromWorker::Render { run, request, scene } => {
+                self.painter.with_value(|p| {
+                    if let Some(p) = p {
+                        if self.mine(run) {
+                            p.paint(request, *scene);
+                        } else {
+                            p.refuse(request, "the page no longer follows this run");
+                        }
+                    }
+                });
             }
             FromWorker::Event { run, event } if self.mine(run) => {
                 self.run.update(|r| {
@@ -718,12 +752,23 @@ impl State {
     }
 }
 
+impl State {
+    /// Asks the proxy for its models (the picker offers them beside the offline providers).
+    fn list_models(self) {
+        #[cfg(target_arch = "wasm32")]
+        wasm_bindgen_futures::spawn_local(async move {
+            self.models.set(models::browser::fetch().await);
+        });
+    }
+}
+
 /// The whole page.
 #[component]
 pub fn App() -> impl IntoView {
     let state = State::new();
     state.connect();
     state.route();
+    state.list_models();
     // A shared run's address keeps the stage and the version shown.
     Effect::new(move |_| {
         let stage = state.open_stage.get();
@@ -902,6 +947,24 @@ fn step_rows(state: State, c: StepChecks) -> impl IntoView {
     view! { <tbody data-step=index class:selected=selected>{rows}</tbody> }
 }
 
+/// What the picker says about models: which are offered, or why none is.
+fn provider_note(state: State) -> String {
+    state.models.with(|c| {
+        let mut text = if c.models.is_empty() {
+            "No model is offered: the proxy has no API key (set OPENAI_API_KEY, ANTHROPIC_API_KEY or GEMINI_API_KEY where it runs).".to_owned()
+        } else if state.provider.get().contains('/') {
+            "A model sees the frames and the task, and is asked what the paper's model is asked; its exchanges are in the stages.".to_owned()
+        } else {
+            format!("{} model(s) through the proxy.", c.models.len())
+        };
+        for note in &c.notes {
+            text.push(' ');
+            text.push_str(note);
+        }
+        text
+    })
+}
+
 fn select_options(
     choices: &'static [(&'static str, &'static str)],
     current: RwSignal<String>,
@@ -1011,7 +1074,23 @@ fn inputs(state: State) -> impl IntoView {
                 <label for="provider">"Provider"</label>
                 <select id="provider" on:change=move |ev| state.provider.set(event_target_value(&ev))>
                     {select_options(&PROVIDERS, state.provider)}
+                    {move || {
+                        let offered = state.models.with(|c| c.models.clone());
+                        (!offered.is_empty()).then(|| view! {
+                            <optgroup label="Models through the proxy">
+                                {offered.into_iter().map(|m| {
+                                    let id = m.id.clone();
+                                    view! {
+                                        <option value=m.id selected=move || state.provider.get() == id>
+                                            {m.label}
+                                        </option>
+                                    }
+                                }).collect::<Vec<_>>()}
+                            </optgroup>
+                        })
+                    }}
                 </select>
+                <p class="hint" id="provider-note">{move || provider_note(state)}</p>
                 <label for="method">"Method"</label>
                 <select id="method" on:change=move |ev| state.method.set(event_target_value(&ev))>
                     {select_options(&METHODS, state.method)}
@@ -1199,6 +1278,12 @@ fn stages(state: State) -> impl IntoView {
                                                         None => d.line.clone().into_any(),
                                                     }}
                                                     {d.block.clone().map(|b| view! { <pre class="block" tabindex="0">{b}</pre> })}
+                                                    {d.exchange.clone().map(|x| view! {
+                                                        <details class="exchange">
+                                                            <summary>"The exchange"</summary>
+                                                            <pre class="block" tabindex="0">{x}</pre>
+                                                        </details>
+                                                    })}
                                                 </li>
                                             }).collect::<Vec<_>>()}
                                         </ul>

@@ -130,6 +130,34 @@ pub fn advance(
     if next >= end { (end, false) } else { (next, true) }
 }
 
+/// Where a run's view opens when something failed: the step the final PDDL cannot apply
+/// (its false preconditions are in the state panel), else the step the robot could not
+/// execute, with the cursor where the execution stopped (its last frame).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Opening {
+    /// Select this step, at its start on the lane shown.
+    Inapplicable(usize),
+    /// Select this step and show the execution's frame `at`.
+    Refused {
+        /// The step (from 0).
+        step: usize,
+        /// The execution's frame where it stopped.
+        at: usize,
+    },
+}
+
+/// The failure a run's view opens on (none: nothing failed).
+pub fn opening(tracks: &Tracks) -> Option<Opening> {
+    let inapplicable =
+        tracks.states.as_ref().and_then(|s| s.steps.iter().position(|s| !s.unsatisfied.is_empty()));
+    if let Some(step) = inapplicable {
+        return Some(Opening::Inapplicable(step));
+    }
+    let step = tracks.steps.iter().position(|s| s.refused.is_some())?;
+    let at = tracks.execution.as_ref().map_or(0, |t| t.len().saturating_sub(1));
+    Some(Opening::Refused { step, at })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -199,5 +227,36 @@ mod tests {
         );
         let (at, on) = advance(&t, f32::NAN, 0.1, 1.0, None);
         assert!((at - 0.1).abs() < 1e-6 && on, "a clock that is not a number starts again");
+    }
+
+    #[test]
+    fn a_failure_is_where_the_view_opens() {
+        let span = |refused: Option<&str>| StepSpan {
+            step: "(a)".into(),
+            demo: None,
+            execution: None,
+            refused: refused.map(str::to_owned),
+        };
+        let mut tracks = Tracks {
+            camera: scene::Camera::look_at([2.0, 0.0, 1.0], [0.0; 3], [0.0, 0.0, 1.0], 0.8, 64, 48),
+            demo: None,
+            execution: Some(track(12)),
+            steps: vec![span(None), span(Some("out of reach"))],
+            notes: vec![],
+            states: None,
+        };
+        assert_eq!(opening(&tracks), Some(Opening::Refused { step: 1, at: 11 }));
+        let unsatisfied = protocol::StepState {
+            unsatisfied: vec!["(hand_empty)".into()],
+            ..protocol::StepState::default()
+        };
+        tracks.states = Some(protocol::PlanStates {
+            steps: vec![protocol::StepState::default(), unsatisfied],
+            ..protocol::PlanStates::default()
+        });
+        assert_eq!(opening(&tracks), Some(Opening::Inapplicable(1)), "the symbolic failure first");
+        tracks.states = None;
+        tracks.steps = vec![span(None)];
+        assert_eq!(opening(&tracks), None);
     }
 }

@@ -43,6 +43,15 @@ pub struct Shown {
     pub deleted: Vec<String>,
     /// The step's false preconditions (it could not apply).
     pub unsatisfied: Vec<String>,
+    /// Why the robot could not execute the step (the execution stopped there).
+    pub refused: Option<String>,
+}
+
+/// The panel's content for `step` of `tracks`' states.
+pub fn shown_in(tracks: &Tracks, states: &PlanStates, step: Option<usize>) -> Shown {
+    let names: Vec<String> = tracks.steps.iter().map(|s| s.step.clone()).collect();
+    let refused = step.and_then(|i| tracks.steps.get(i)?.refused.clone());
+    Shown { refused, ..shown(states, &names, step) }
 }
 
 /// The panel's content for `step` of `states` (the plan's step texts in `names`).
@@ -58,6 +67,7 @@ pub fn shown(states: &PlanStates, names: &[String], step: Option<usize>) -> Show
             added: s.added.clone(),
             deleted: s.deleted.clone(),
             unsatisfied: s.unsatisfied.clone(),
+            refused: None,
         },
         None if step.is_some() => Shown {
             title: format!(
@@ -82,10 +92,9 @@ pub fn StatePanel(
         viewer.tracks.with(|tracks| {
             let tracks = tracks.as_ref()?;
             let states = tracks.states.as_ref()?;
-            let names: Vec<String> = tracks.steps.iter().map(|s| s.step.clone()).collect();
             let step =
                 step_at(tracks, viewer.selected.get(), viewer.lane.get(), viewer.frame.get());
-            Some((shown(states, &names, step), states.goals.clone()))
+            Some((shown_in(tracks, states, step), states.goals.clone()))
         })
     };
     let list = |class: &'static str, atoms: Vec<String>| {
@@ -102,6 +111,11 @@ pub fn StatePanel(
                 {(!s.unsatisfied.is_empty()).then(|| view! {
                     <p class="mismatch" id="state-unsatisfied">
                         {format!("Not applicable: false preconditions {}", s.unsatisfied.join(" "))}
+                    </p>
+                })}
+                {s.refused.clone().map(|reason| view! {
+                    <p class="mismatch" id="state-refused">
+                        {format!("The robot cannot execute it: {reason}")}
                     </p>
                 })}
                 {(!s.added.is_empty() || !s.deleted.is_empty()).then(|| view! {
@@ -138,7 +152,12 @@ mod tests {
     use super::*;
 
     fn tracks() -> Tracks {
-        let span = |step: &str, demo, execution| StepSpan { step: step.into(), demo, execution };
+        let span = |step: &str, demo, execution| StepSpan {
+            step: step.into(),
+            demo,
+            execution,
+            refused: None,
+        };
         Tracks {
             camera: scene::Camera::look_at([2.0, 0.0, 1.0], [0.0; 3], [0.0, 0.0, 1.0], 0.8, 64, 48),
             demo: None,
@@ -186,5 +205,21 @@ mod tests {
         );
         assert_eq!(shown(&states, &names, None).atoms, ["(holding a)"]);
         assert!(shown(&states, &names, Some(1)).title.contains("was not simulated"));
+    }
+
+    #[test]
+    fn a_step_the_robot_refused_says_why() {
+        let mut t = tracks();
+        t.steps[1].refused = Some("the cap is not reachable".into());
+        let states = PlanStates {
+            steps: vec![StepState::default(), StepState::default()],
+            ..PlanStates::default()
+        };
+        assert_eq!(
+            shown_in(&t, &states, Some(1)).refused.as_deref(),
+            Some("the cap is not reachable")
+        );
+        assert_eq!(shown_in(&t, &states, Some(0)).refused, None);
+        assert_eq!(shown_in(&t, &states, None).refused, None);
     }
 }

@@ -61,15 +61,18 @@ impl Viewer {
         self.frame.set(0);
         self.clock_s.set_value(0.0);
         self.waiting.set(None);
-        // A step the final PDDL cannot apply is where the view opens, its false
-        // preconditions named in the state panel.
-        let failing = tracks
-            .states
-            .as_ref()
-            .and_then(|s| s.steps.iter().position(|s| !s.unsatisfied.is_empty()));
+        // A step the final PDDL cannot apply, or the robot cannot execute, is where the view
+        // opens, its false preconditions or physical reason named in the state panel; an
+        // execution that stops opens on the execution lane where it stopped.
+        let opening = playback::opening(&tracks);
         self.tracks.set(Some(Arc::new(tracks)));
-        if failing.is_some() {
-            self.select(failing);
+        match opening {
+            Some(playback::Opening::Inapplicable(step)) => self.select(Some(step)),
+            Some(playback::Opening::Refused { step, at }) => {
+                self.selected.set(Some(step));
+                self.seek(Lane::Execution, at);
+            }
+            None => {}
         }
     }
 

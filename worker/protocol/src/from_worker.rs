@@ -63,6 +63,16 @@ pub enum FromWorker {
         /// The message, as the CLI prints it.
         message: String,
     },
+    /// Render this picture and answer [`crate::ToWorker::Rendered`] with `request`: a frame a
+    /// model is shown (the worker has no GPU; the page's renderer draws it).
+    Render {
+        /// The run it is for.
+        run: u64,
+        /// The request's id.
+        request: u64,
+        /// What to draw.
+        scene: Box<scene::Scene>,
+    },
     /// A message the worker could not read.
     Unreadable {
         /// What was wrong and where.

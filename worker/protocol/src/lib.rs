@@ -17,11 +17,11 @@ mod to_worker;
 pub mod track;
 
 pub use from_worker::{FailureKind, FromWorker, RunProgress, TaskSummary};
-pub use to_worker::{DemoFileBytes, Draft, RunSource, StartRun, ToWorker};
+pub use to_worker::{DemoFileBytes, Draft, Picture, RunSource, StartRun, ToWorker};
 pub use track::{GoalLiteral, PlanStates, StepSpan, StepState, Track, Tracks};
 
 /// The protocol's version: a message layout change increments it.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Why a page's hello was refused.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -151,6 +151,16 @@ mod tests {
         let progress =
             FromWorker::Progress { run: 7, progress: RunProgress::Rendering { done: 2, total: 9 } };
         assert_eq!(FromWorker::from_json(&progress.to_json()).unwrap(), progress);
+        let rendered =
+            ToWorker::Rendered { request: 3, picture: Picture::Png { bytes: vec![137, 80, 78] } };
+        let text = rendered.to_json();
+        assert_eq!(text, r#"{"rendered":{"request":3,"picture":{"kind":"png","bytes":"iVBO"}}}"#);
+        assert_eq!(ToWorker::from_json(&text).unwrap(), rendered);
+        let failed = ToWorker::Rendered {
+            request: 4,
+            picture: Picture::Failed { reason: "no WebGL2".into() },
+        };
+        assert_eq!(ToWorker::from_json(&failed.to_json()).unwrap(), failed);
     }
 
     #[test]
@@ -181,6 +191,7 @@ mod tests {
                     step: "(grasp cup)".into(),
                     demo: Some([0, 1]),
                     execution: None,
+                    refused: None,
                 }],
                 notes: vec!["the run has no plan".into()],
                 states: Some(PlanStates {

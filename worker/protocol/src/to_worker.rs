@@ -39,6 +39,30 @@ pub enum ToWorker {
         /// Where its demonstration comes from.
         source: RunSource,
     },
+    /// The picture a [`crate::FromWorker::Render`] asked for (the page holds the GPU).
+    Rendered {
+        /// The request's id.
+        request: u64,
+        /// The PNG, or why there is none.
+        picture: Picture,
+    },
+}
+
+/// A picture the page rendered for the worker.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum Picture {
+    /// The PNG.
+    Png {
+        /// Its bytes.
+        #[serde(with = "base64_bytes")]
+        bytes: Vec<u8>,
+    },
+    /// It could not be rendered.
+    Failed {
+        /// Why, in words.
+        reason: String,
+    },
 }
 
 /// One run's inputs, as the CLI's `run` takes them.

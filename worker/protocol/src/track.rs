@@ -84,6 +84,9 @@ pub struct StepSpan {
     /// The step's frames in the execution (none: it was not executed).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub execution: Option<[usize; 2]>,
+    /// Why the robot could not execute this step, in words (the execution stops here).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub refused: Option<String>,
 }
 
 impl StepSpan {
@@ -511,9 +514,14 @@ mod tests {
 
     #[test]
     fn a_steps_arguments_are_its_objects() {
-        let s = StepSpan { step: "(pour oil_bottle engine)".into(), demo: None, execution: None };
+        let s = StepSpan {
+            step: "(pour oil_bottle engine)".into(),
+            demo: None,
+            execution: None,
+            refused: None,
+        };
         assert_eq!(s.arguments(), ["oil_bottle", "engine"]);
-        let s = StepSpan { step: "(home)".into(), demo: None, execution: None };
+        let s = StepSpan { step: "(home)".into(), demo: None, execution: None, refused: None };
         assert!(s.arguments().is_empty());
     }
 }

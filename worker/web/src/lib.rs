@@ -7,6 +7,7 @@
 
 #[cfg(target_arch = "wasm32")]
 pub mod macrotask;
+pub mod pictures;
 pub mod session;
 pub mod tracks;
 
@@ -189,15 +190,19 @@ pub struct WorkerSession {
 #[cfg(target_arch = "wasm32")]
 #[wasm_bindgen]
 impl WorkerSession {
-    /// A session that posts its messages (JSON text) through `post`.
+    /// A session that posts its messages (JSON text) through `post`; models are reached
+    /// through the pddl-art proxy at `origin` (the page's, `self.location.origin`: its
+    /// `/v1`), none when it is empty.
     #[wasm_bindgen(constructor)]
-    pub fn new(post: js_sys::Function) -> WorkerSession {
+    pub fn new(post: js_sys::Function, origin: Option<String>) -> WorkerSession {
         let post: session::Post = std::rc::Rc::new(move |message: protocol::FromWorker| {
             // A post that throws (a closed port) has nowhere to report to.
             let _ = post.call1(&wasm_bindgen::JsValue::NULL, &message.to_json().into());
         });
         let pause = std::rc::Rc::new(macrotask::Macrotask);
-        WorkerSession { session: session::Session::new(session::build_id(), pause), post }
+        let connect = origin.filter(|o| !o.trim().is_empty()).map(proxy_connection);
+        let session = session::Session::with_models(session::build_id(), pause, connect);
+        WorkerSession { session, post }
     }
 
     /// Handles one message from the page.
@@ -212,6 +217,22 @@ impl WorkerSession {
     pub fn build_id() -> String {
         session::build_id()
     }
+}
+
+/// The connection to the proxy at `origin`: OpenAI's wire format on its `/v1`, no key (the
+/// proxy holds them), not streamed, five minutes per exchange (the proxy's own limit).
+#[cfg(target_arch = "wasm32")]
+fn proxy_connection(origin: String) -> session::Connect {
+    std::rc::Rc::new(move || {
+        let base_url = format!("{}/v1", origin.trim_end_matches('/'));
+        let config = vlm_http::HttpConfig {
+            base_url: base_url.clone(),
+            timeout_secs: 300.0,
+            ..vlm_http::HttpConfig::default()
+        };
+        let client = vlm_http::HttpClient::new(config).map_err(|e| e.to_string())?;
+        Ok((Box::new(client) as Box<dyn vlm::VlmClient>, base_url))
+    })
 }
 
 #[cfg(test)]

@@ -8,15 +8,18 @@ use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::future::Future;
 use std::pin::Pin;
+use std::sync::Arc;
 
 use engine::{EngineError, Progress, ProviderInputs, ProviderSpec, RunRequest, Source};
 use pipeline::{CancelToken, Config, Pause, PddlPair};
 use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSummary, ToWorker};
 
+use crate::pictures::Pictures;
+
 /// Where the worker's messages go (`postMessage` in the browser, a list in tests). Native
 /// progress sinks are `Send`, so natively the poster is too.
 #[cfg(not(target_arch = "wasm32"))]
-pub type Post = std::sync::Arc<dyn Fn(FromWorker) + Send + Sync>;
+pub type Post = Arc<dyn Fn(FromWorker) + Send + Sync>;
 /// Where the worker's messages go (`postMessage` in the browser, a list in tests).
 #[cfg(target_arch = "wasm32")]
 pub type Post = std::rc::Rc<dyn Fn(FromWorker)>;
@@ -33,11 +36,19 @@ pub fn build_id() -> String {
     }
 }
 
+/// How the worker reaches models: a transport to the proxy that served the page (fetch to
+/// its `/v1`), and where it goes, for the provider's label. Errors are in words.
+pub type Connect = std::rc::Rc<dyn Fn() -> Result<(Box<dyn vlm::VlmClient>, String), String>>;
+
 /// One page's conversation with the worker.
 pub struct Session {
     build: String,
     /// The host's turn, at the run's yield points.
     pause: std::rc::Rc<dyn Pause>,
+    /// The model connection (none: only the built-in providers run).
+    connect: Option<Connect>,
+    /// The frames the page is drawing for runs.
+    pictures: Pictures,
     state: RefCell<State>,
 }
 
@@ -51,7 +62,22 @@ struct State {
 impl Session {
     /// A session of the worker built as `build`, whose runs pause through `pause`.
     pub fn new(build: impl Into<String>, pause: std::rc::Rc<dyn Pause>) -> std::rc::Rc<Session> {
-        std::rc::Rc::new(Session { build: build.into(), pause, state: RefCell::default() })
+        Session::with_models(build, pause, None)
+    }
+
+    /// A session whose model runs go through `connect` (their frames drawn by the page).
+    pub fn with_models(
+        build: impl Into<String>,
+        pause: std::rc::Rc<dyn Pause>,
+        connect: Option<Connect>,
+    ) -> std::rc::Rc<Session> {
+        std::rc::Rc::new(Session {
+            build: build.into(),
+            pause,
+            connect,
+            pictures: Pictures::default(),
+            state: RefCell::default(),
+        })
     }
 
     /// Handles one message: answers go to `post` now; a run is returned as a future that
@@ -101,6 +127,13 @@ impl Session {
                 if let Some(token) = self.state.borrow().runs.get(&run) {
                     token.cancel();
                 }
+                // A frame being drawn for the run is not waited for.
+                self.pictures.abandon(run, "the run was cancelled");
+                None
+            }
+            ToWorker::Rendered { request, picture } => {
+                // A late answer (its run cancelled) has nobody waiting: it is dropped.
+                self.pictures.answer(request, picture);
                 None
             }
             ToWorker::Start { run, request } => self.start(run, request, post.clone()),
@@ -111,7 +144,7 @@ impl Session {
     }
 
     fn start(self: &std::rc::Rc<Self>, run: u64, start: StartRun, post: Post) -> Option<RunFuture> {
-        let request = match run_request(start) {
+        let request = match run_request(start, self.connect.is_some()) {
             Ok(request) => request,
             Err((kind, message)) => {
                 post(FromWorker::Failed { run, kind, message });
@@ -124,9 +157,30 @@ impl Session {
         Some(Box::pin(async move {
             let sink_post = post.clone();
             let mut sink = move |progress: Progress<'_>| sink_post(progress_message(run, progress));
-            let inputs = ProviderInputs::default();
             let pause = &*session.pause;
-            let result = engine::run(&request, None, inputs, &mut sink, &cancel, pause).await;
+            let (inputs, renderer) = if request.provider.needs_images() {
+                let inputs = match session.connect.as_ref().map(|connect| connect()) {
+                    Some(Ok((client, endpoint))) => {
+                        ProviderInputs { client: Some(client), endpoint, ..Default::default() }
+                    }
+                    Some(Err(e)) => {
+                        session.state.borrow_mut().runs.remove(&run);
+                        let message = format!("the model connection cannot be made: {e}");
+                        post(FromWorker::Failed { run, kind: FailureKind::Provider, message });
+                        return;
+                    }
+                    None => ProviderInputs::default(),
+                };
+                // The engine takes an `Arc` (natively shared across threads); a Web Worker
+                // has one thread, and its poster is not `Send`.
+                #[allow(clippy::arc_with_non_send_sync)]
+                let renderer: Arc<dyn engine::Renderer> =
+                    Arc::new(session.pictures.renderer(run, post.clone()));
+                (inputs, Some(renderer))
+            } else {
+                (ProviderInputs::default(), None)
+            };
+            let result = engine::run(&request, renderer, inputs, &mut sink, &cancel, pause).await;
             session.state.borrow_mut().runs.remove(&run);
             // Whatever the run got to, a cancelled run is not a result.
             if cancel.is_cancelled() {
@@ -256,13 +310,21 @@ fn tracks_of(
     }))
 }
 
-/// The engine's request for the page's: names parsed as the CLI parses them.
-fn run_request(start: StartRun) -> Result<RunRequest, (FailureKind, String)> {
+/// The engine's request for the page's: names parsed as the CLI parses them; a model
+/// needs the proxy's connection (`models`), and a provider that reads a file runs from the
+/// CLI only.
+fn run_request(start: StartRun, models: bool) -> Result<RunRequest, (FailureKind, String)> {
     let usage = |message: String| (FailureKind::Usage, message);
     let provider = ProviderSpec::parse(&start.provider, false).map_err(|e| usage(e.to_string()))?;
-    if !provider.is_builtin() {
+    if let Some(path) = provider.file() {
         return Err(usage(format!(
-            "the provider `{}` needs the proxy's model connection, which the browser worker does not have yet; use `builtin` or `builtin-mistakes`",
+            "the provider `{}` reads the file `{path}`, which the page does not pass: run it with the CLI (`pddl-art run --provider {}`)",
+            start.provider, start.provider
+        )));
+    }
+    if provider.needs_images() && !models {
+        return Err(usage(format!(
+            "the provider `{}` needs the proxy's model connection, which this worker was not given; use `builtin` or `builtin-mistakes`",
             start.provider
         )));
     }
@@ -485,6 +547,172 @@ mod tests {
         );
     }
 
+    /// Test data, not a model: answers each question with an offline run's reply for its
+    /// prompt's stage (the `pddl-art prompt: STAGE` line), and counts the images it is sent.
+    #[derive(Default)]
+    struct StageModel {
+        replies: Mutex<BTreeMap<String, std::collections::VecDeque<String>>>,
+        images: Mutex<usize>,
+    }
+
+    impl StageModel {
+        fn of(record: &serde_json::Value) -> StageModel {
+            let model = StageModel::default();
+            for e in record["events"].as_array().into_iter().flatten() {
+                let stage = e.pointer("/question/stage").and_then(|v| v.as_str());
+                let text = e.pointer("/reply/Ok/text").and_then(|v| v.as_str());
+                if let (Some(stage), Some(text)) = (stage, text) {
+                    let mut replies = model.replies.lock().unwrap();
+                    replies.entry(stage.to_owned()).or_default().push_back(text.to_owned());
+                }
+            }
+            model
+        }
+    }
+
+    struct Shared(Arc<StageModel>);
+
+    impl vlm::VlmClient for Shared {
+        fn chat<'a>(
+            &'a self,
+            req: &'a vlm::ChatRequest,
+        ) -> vlm::BoxFuture<'a, Result<vlm::ChatResponse, vlm::VlmError>> {
+            let mut prompt = String::new();
+            for part in req.messages.iter().flat_map(|m| &m.parts) {
+                match part {
+                    vlm::Part::Text(text) => prompt.push_str(text),
+                    vlm::Part::Image { .. } => *self.0.images.lock().unwrap() += 1,
+                    _ => {}
+                }
+            }
+            let stage = prompt
+                .split("pddl-art prompt: ")
+                .skip(1)
+                .filter_map(|rest| rest.split([',', ' ']).next())
+                .find(|stage| *stage != "system")
+                .unwrap_or_default()
+                .to_owned();
+            let reply = self.0.replies.lock().unwrap().get_mut(&stage).and_then(|r| r.pop_front());
+            Box::pin(async move {
+                reply.map(|r| vlm::ScriptedClient::text_response(&r)).ok_or_else(|| {
+                    vlm::VlmError::Transport(format!("no recorded reply for stage `{stage}`"))
+                })
+            })
+        }
+    }
+
+    /// Drives `run` to its end, answering every picture it asks of the page (with a PNG
+    /// signature: test data) as the page would; the number of pictures drawn.
+    fn drive(session: &Rc<Session>, mut run: RunFuture, seen: &Mutex<Vec<FromWorker>>) -> usize {
+        let (post, _) = posts();
+        let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+        let mut answered = 0;
+        while run.as_mut().poll(&mut cx).is_pending() {
+            let asked: Vec<u64> = seen
+                .lock()
+                .unwrap()
+                .iter()
+                .filter_map(|m| match m {
+                    FromWorker::Render { request, scene, .. } => {
+                        assert!(!scene.objects.is_empty(), "a frame of the scene");
+                        Some(*request)
+                    }
+                    _ => None,
+                })
+                .skip(answered)
+                .collect();
+            assert!(!asked.is_empty(), "the run waits, and not for a picture");
+            for request in asked {
+                let picture = protocol::Picture::Png { bytes: b"\x89PNG\r\n\x1a\n".to_vec() };
+                session.handle(&ToWorker::Rendered { request, picture }.to_json(), &post);
+                answered += 1;
+            }
+        }
+        answered
+    }
+
+    #[test]
+    fn a_model_run_asks_the_page_for_its_frames_and_the_model_through_the_connection() {
+        // The offline run whose replies the "model" gives.
+        let (post, seen) = posts();
+        let offline = Session::new("b1", Rc::new(NoPause));
+        offline.handle(&hello("b1"), &post);
+        let start = ToWorker::Start { run: 1, request: StartRun::offline(check_oil(0)) };
+        pipeline::run::ready::now(offline.handle(&start.to_json(), &post).expect("a run"))
+            .expect("the offline run never waits");
+        let record = seen.lock().unwrap().iter().find_map(|m| match m {
+            FromWorker::Finished { record, .. } => Some(record.clone()),
+            _ => None,
+        });
+        let model = Arc::new(StageModel::of(&record.expect("a record")));
+        let handed = model.clone();
+        let connect: Connect = Rc::new(move || {
+            let client: Box<dyn vlm::VlmClient> = Box::new(Shared(handed.clone()));
+            Ok((client, "http://127.0.0.1:8080/v1".to_owned()))
+        });
+        let (post, seen) = posts();
+        let session = Session::with_models("b1", Rc::new(NoPause), Some(connect));
+        session.handle(&hello("b1"), &post);
+        let request =
+            StartRun { provider: "anthropic/claude-x".into(), ..StartRun::offline(check_oil(0)) };
+        let run = session.handle(&ToWorker::Start { run: 2, request }.to_json(), &post);
+        let drawn = drive(&session, run.expect("a model run"), &seen);
+        assert!(drawn > 10, "the demonstration's frames are drawn by the page: {drawn}");
+        assert!(*model.images.lock().unwrap() > 0, "the model is shown frames");
+        assert_eq!(session.pictures.awaited(), 0);
+        let seen = seen.lock().unwrap();
+        assert!(seen.iter().any(|m| matches!(
+            m,
+            FromWorker::Progress { run: 2, progress: RunProgress::Started { provider, .. } }
+                if provider == "anthropic/claude-x via http://127.0.0.1:8080/v1"
+        )));
+        let record = seen.iter().find_map(|m| match m {
+            FromWorker::Finished { run: 2, record } => Some(record),
+            _ => None,
+        });
+        let plan = record.expect("a record")["result"]["plan"].as_array().expect("a plan").len();
+        assert_eq!(plan, 5, "the model's run finds the offline run's plan");
+    }
+
+    #[test]
+    fn a_cancelled_model_run_stops_waiting_for_its_picture() {
+        let connect: Connect = Rc::new(|| Err("unused".to_owned()));
+        let (post, seen) = posts();
+        let session = Session::with_models("b1", Rc::new(NoPause), Some(connect));
+        session.handle(&hello("b1"), &post);
+        let request =
+            StartRun { provider: "openai/gpt-x".into(), ..StartRun::offline(check_oil(0)) };
+        let mut run =
+            session.handle(&ToWorker::Start { run: 5, request }.to_json(), &post).unwrap();
+        let mut cx = std::task::Context::from_waker(std::task::Waker::noop());
+        assert!(run.as_mut().poll(&mut cx).is_ready(), "no connection: the run ends at once");
+        assert!(seen.lock().unwrap().iter().any(|m| matches!(
+            m,
+            FromWorker::Failed { run: 5, kind: FailureKind::Provider, message }
+                if message == "the model connection cannot be made: unused"
+        )));
+        let model = Arc::new(StageModel::default());
+        let connect: Connect = Rc::new(move || {
+            Ok((Box::new(Shared(model.clone())) as Box<dyn vlm::VlmClient>, "x".to_owned()))
+        });
+        let session = Session::with_models("b1", Rc::new(NoPause), Some(connect));
+        session.handle(&hello("b1"), &post);
+        let request =
+            StartRun { provider: "openai/gpt-x".into(), ..StartRun::offline(check_oil(0)) };
+        let mut run =
+            session.handle(&ToWorker::Start { run: 6, request }.to_json(), &post).unwrap();
+        assert!(run.as_mut().poll(&mut cx).is_pending(), "waiting for the first frame");
+        assert_eq!(session.pictures.awaited(), 1);
+        session.handle(&ToWorker::Cancel { run: 6 }.to_json(), &post);
+        assert!(run.as_mut().poll(&mut cx).is_ready());
+        assert!(
+            seen.lock().unwrap().iter().any(|m| matches!(
+                m,
+                FromWorker::Failed { run: 6, kind: FailureKind::Cancelled, .. }
+            ))
+        );
+    }
+
     #[test]
     fn bad_requests_fail_with_their_kind_and_message() {
         let (post, seen) = posts();
@@ -509,6 +737,8 @@ mod tests {
         assert!(
             matches!(&seen[2], FromWorker::Failed { run: 2, kind: FailureKind::Usage, message } if message.contains("no method `nope`"))
         );
-        assert!(matches!(&seen[3], FromWorker::Failed { run: 3, kind: FailureKind::Usage, .. }));
+        assert!(
+            matches!(&seen[3], FromWorker::Failed { run: 3, kind: FailureKind::Usage, message } if message.contains("was not given"))
+        );
     }
 }

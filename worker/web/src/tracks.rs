@@ -73,7 +73,7 @@ fn tracks_of(
             execution: None,
             steps: plan
                 .iter()
-                .map(|s| StepSpan { step: s.clone(), demo: None, execution: None })
+                .map(|s| StepSpan { step: s.clone(), demo: None, execution: None, refused: None })
                 .collect(),
             notes: vec![
                 "this demonstration's scene is not a built-in one: there is nothing to draw it with, and no scenario to execute the plan in".into(),
@@ -83,13 +83,13 @@ fn tracks_of(
     };
     let camera = finite_camera(scenario.scene.camera.to_camera());
     let demo_track = demo_track(demo, scenario, &mut notes);
-    let (execution, step_ranges) = if plan.is_empty() {
+    let (execution, step_ranges, refusal) = if plan.is_empty() {
         notes.push("the run has no plan: there is no execution to show".into());
-        (None, Vec::new())
+        (None, Vec::new(), None)
     } else {
         match execution_track(scenario, plan, &mut notes) {
-            Some((track, ranges)) => (Some(track), ranges),
-            None => (None, Vec::new()),
+            Some(Executed { track, ranges, refusal }) => (Some(track), ranges, refusal),
+            None => (None, Vec::new(), None),
         }
     };
     let matched = demo_segments(events);
@@ -103,6 +103,7 @@ fn tracks_of(
                 frames_of_samples(track, *a, *b)
             }),
             execution: step_ranges.get(k).copied().flatten(),
+            refused: refusal.as_ref().filter(|(step, _)| *step == k + 1).map(|(_, r)| r.clone()),
         })
         .collect();
     Tracks { camera, demo: demo_track, execution, steps, notes, states: None }
@@ -218,6 +219,15 @@ fn sample_of_point(
     s
 }
 
+/// The final plan executed for the view.
+struct Executed {
+    track: Track,
+    /// Each executed step's frames (none: not executed).
+    ranges: Vec<Option<[usize; 2]>>,
+    /// The step the robot could not execute (from 1) and why.
+    refusal: Option<(usize, String)>,
+}
+
 /// The plan executed from the scenario's initial state (as the pipeline's execution check
 /// does; the simulation is deterministic), and each step's frames (none: not executed).
 /// None, with a note, when nothing was executed.
@@ -225,7 +235,7 @@ fn execution_track(
     scenario: &Scenario,
     plan: &[String],
     notes: &mut Vec<String>,
-) -> Option<(Track, Vec<Option<[usize; 2]>>)> {
+) -> Option<Executed> {
     let mut steps = Vec::with_capacity(plan.len());
     for (k, text) in plan.iter().enumerate() {
         match Step::parse_lowercase(text) {
@@ -249,6 +259,7 @@ fn execution_track(
     if let Some(failure) = &run.failure {
         notes.push(format!("the execution stops: {failure}"));
     }
+    let refusal = run.failure.as_ref().map(|f| (f.step, f.reason.to_string()));
     let scene = &scenario.scene;
     let camera = scene.camera.to_camera();
     let mut builder = Track::builder();
@@ -271,7 +282,7 @@ fn execution_track(
         return None;
     }
     let ranges = run.steps.iter().map(|s| frames_of_samples(&track, s.start, s.end)).collect();
-    Some((track, ranges))
+    Some(Executed { track, ranges, refusal })
 }
 
 /// The demonstration samples cross-validation matched each step of the final execution to
@@ -395,6 +406,13 @@ mod tests {
             "{:?}",
             tracks.notes
         );
+        // The step refused says why; no other step does.
+        assert!(
+            tracks.steps[0].refused.as_ref().is_some_and(|r| !r.is_empty()),
+            "{:?}",
+            tracks.steps
+        );
+        assert!(tracks.steps[1..].iter().all(|s| s.refused.is_none()), "{:?}", tracks.steps);
         // A zero-length demonstration, and a demonstration whose poses are not numbers.
         let mut empty = demo.clone();
         empty.trajectory.clear();

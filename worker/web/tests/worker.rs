@@ -1,7 +1,8 @@
 //! The engine's worker session in a dedicated Web Worker, as the page drives it: the hello
-//! (a stale build refused), the task list, an offline run on check oil to its record, and a
-//! cancel posted during a run read at its next pause: every message through the JavaScript
-//! poster as JSON text.
+//! (a stale build refused), the task list, an offline run on check oil to its record, a
+//! model run whose frames the "page" draws and whose model call goes to fetch, and a cancel
+//! posted during a run read at its next pause: every message through the JavaScript poster
+//! as JSON text.
 
 #![cfg(target_arch = "wasm32")]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
@@ -28,7 +29,8 @@ fn session() -> (WorkerSession, Seen, Closure<dyn Fn(String)>) {
         log.borrow_mut()
             .push(FromWorker::from_json(&text).expect("the worker posts protocol JSON"));
     });
-    let session = WorkerSession::new(post.as_ref().unchecked_ref::<js_sys::Function>().clone());
+    let session =
+        WorkerSession::new(post.as_ref().unchecked_ref::<js_sys::Function>().clone(), None);
     (session, seen, post)
 }
 
@@ -76,6 +78,70 @@ async fn an_offline_run_in_the_worker_ends_with_its_record() {
     assert_eq!(record["result"]["plan"].as_array().map(Vec::len), Some(5));
     assert_eq!(tracks.steps.len(), 5);
     assert_eq!(tracks.states.as_ref().map(|s| s.steps.len()), Some(5));
+}
+
+#[wasm_bindgen_test]
+async fn a_model_run_asks_the_page_for_frames_and_fetches_from_the_proxy() {
+    // The proxy's address: a loopback port nothing listens on, so the fetch fails.
+    let seen = Rc::new(RefCell::new(Vec::new()));
+    let log = seen.clone();
+    let post = Closure::<dyn Fn(String)>::new(move |text: String| {
+        log.borrow_mut().push(FromWorker::from_json(&text).expect("protocol JSON"));
+    });
+    let function = post.as_ref().unchecked_ref::<js_sys::Function>().clone();
+    let worker = WorkerSession::new(function, Some("http://127.0.0.1:9".into()));
+    worker.handle(&hello(&WorkerSession::build_id()));
+    let request = StartRun {
+        provider: "openai/gpt-test".into(),
+        ..StartRun::offline(RunSource::Task {
+            id: "check-oil".into(),
+            seed: 0,
+            style: "human".into(),
+            fps: 2.0,
+        })
+    };
+    worker.handle(&ToWorker::Start { run: 1, request }.to_json());
+    // The page's part: every frame asked for is drawn (a PNG signature: test data).
+    let mut answered = 0;
+    let ended =
+        |m: &FromWorker| matches!(m, FromWorker::Finished { .. } | FromWorker::Failed { .. });
+    for _ in 0..6000 {
+        let asked: Vec<u64> = seen
+            .borrow()
+            .iter()
+            .filter_map(|m| match m {
+                FromWorker::Render { request, .. } => Some(*request),
+                _ => None,
+            })
+            .skip(answered)
+            .collect();
+        for request in asked {
+            let picture = protocol::Picture::Png { bytes: b"\x89PNG\r\n\x1a\n".to_vec() };
+            worker.handle(&ToWorker::Rendered { request, picture }.to_json());
+            answered += 1;
+        }
+        if seen.borrow().iter().any(ended) {
+            break;
+        }
+        sleep(1).await;
+    }
+    let seen = seen.borrow();
+    assert!(answered > 5, "the demonstration's frames are drawn by the page: {answered}");
+    assert!(seen.iter().any(|m| matches!(
+        m,
+        FromWorker::Progress { progress: protocol::RunProgress::Started { provider, .. }, .. }
+            if provider == "openai/gpt-test via http://127.0.0.1:9/v1"
+    )));
+    // The draft question went to fetch, which failed: said in the record, not hidden.
+    let asked = seen.iter().find_map(|m| match m {
+        FromWorker::Event { event, .. } if event["event"] == "asked" => Some(event.clone()),
+        _ => None,
+    });
+    let asked = asked.expect("the model was asked");
+    assert_eq!(asked["question"]["stage"], "generate");
+    assert!(asked["reply"].get("Err").is_some(), "{asked}");
+    assert!(seen.iter().any(ended), "the run ended");
+    drop(post);
 }
 
 /// The worker's global scope (`self`).
