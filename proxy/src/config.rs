@@ -86,6 +86,8 @@ pub struct Limits {
     pub max_connections: usize,
     /// Time a client has to send a request's headers.
     pub header_read_timeout: Duration,
+    /// Time a client has, after its headers, to send the whole request body (408 past it).
+    pub body_read_timeout: Duration,
     /// Time to open a connection to an upstream.
     pub connect_timeout: Duration,
     /// Time for a whole non-streaming upstream call.
@@ -117,6 +119,7 @@ impl Default for Limits {
             max_concurrent: 128,
             max_connections: 512,
             header_read_timeout: Duration::from_secs(10),
+            body_read_timeout: Duration::from_secs(60),
             connect_timeout: Duration::from_secs(10),
             request_timeout: Duration::from_secs(300),
             first_byte_timeout: Duration::from_secs(120),
@@ -213,6 +216,7 @@ struct FileLimits {
     max_concurrent: Option<usize>,
     max_connections: Option<usize>,
     header_read_timeout_secs: Option<f64>,
+    body_read_timeout_secs: Option<f64>,
     connect_timeout_secs: Option<f64>,
     request_timeout_secs: Option<f64>,
     first_byte_timeout_secs: Option<f64>,
@@ -408,6 +412,9 @@ fn apply_limits(limits: &mut Limits, file: &FileLimits) -> Result<(), ConfigErro
     {
         limits.header_read_timeout = d;
     }
+    if let Some(d) = secs(file.body_read_timeout_secs, "body_read_timeout_secs must be positive")? {
+        limits.body_read_timeout = d;
+    }
     if let Some(d) = secs(file.connect_timeout_secs, "connect_timeout_secs must be positive")? {
         limits.connect_timeout = d;
     }
@@ -577,6 +584,7 @@ mod tests {
             share_body_limit_bytes = 1048576
             share_rate_burst = 3
             share_rate_per_hour = 6.5
+            body_read_timeout_secs = 2.5
         "#;
         let config = Config::from_sources(
             &env(&[("LAB_KEY", "lab-secret-1"), ("PDDL_ART_PROXY_TOKEN", "tok-0123456789abcdef")]),
@@ -591,6 +599,7 @@ mod tests {
         assert_eq!(config.endpoints[1].kind, EndpointKind::Anthropic);
         assert!(config.notes.iter().any(|n| n.contains("vllm") && n.contains("VLLM_KEY")));
         assert_eq!(config.limits.rate_burst, 5);
+        assert_eq!(config.limits.body_read_timeout, Duration::from_millis(2500));
         assert_eq!(config.limits.request_timeout, Duration::from_millis(1500));
         assert_eq!(config.limits.retry.max_retries, 0);
         assert_eq!(config.limits.models_cache_ttl, Duration::from_secs(60));

@@ -13,6 +13,7 @@
 
 pub mod app_files;
 pub mod app_state;
+pub mod body_deadline;
 pub mod config;
 pub mod guard;
 pub mod model_catalog;
@@ -79,6 +80,7 @@ pub fn app(state: AppState) -> Router {
         router = router.fallback(get(routes::app_files::app_file));
     }
     router
+        .layer(from_fn_with_state(state.clone(), body_deadline::body_deadline))
         .layer(cors)
         .layer(from_fn_with_state(state.clone(), guard::origin_guard))
         .with_state(state)

@@ -30,6 +30,12 @@ pub enum ProxyError {
         /// The limit.
         limit_bytes: usize,
     },
+    /// The client did not send its whole body in time.
+    #[error("the request body did not arrive within {secs} s")]
+    BodyTimeout {
+        /// The limit, in seconds.
+        secs: f64,
+    },
     /// The bearer token is missing or wrong.
     #[error("a valid bearer token is required (Authorization: Bearer <PDDL_ART_PROXY_TOKEN>)")]
     Unauthorized,
@@ -125,6 +131,7 @@ impl ProxyError {
             Self::BadRequest(_) | Self::UnknownModel { .. } => StatusCode::BAD_REQUEST,
             Self::UnsupportedMediaType => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             Self::BodyTooLarge { .. } => StatusCode::PAYLOAD_TOO_LARGE,
+            Self::BodyTimeout { .. } => StatusCode::REQUEST_TIMEOUT,
             Self::Unauthorized => StatusCode::UNAUTHORIZED,
             Self::ForbiddenOrigin => StatusCode::FORBIDDEN,
             Self::RateLimited { .. } => StatusCode::TOO_MANY_REQUESTS,
@@ -157,6 +164,7 @@ impl ProxyError {
             Self::UnknownModel { .. } => "model_not_offered",
             Self::UnsupportedMediaType => "unsupported_media_type",
             Self::BodyTooLarge { .. } => "body_too_large",
+            Self::BodyTimeout { .. } => "body_timeout",
             Self::Unauthorized => "unauthorized",
             Self::ForbiddenOrigin => "forbidden_origin",
             Self::RateLimited { .. } => "rate_limited",
@@ -181,7 +189,8 @@ impl ProxyError {
             Self::BadRequest(_)
             | Self::UnknownModel { .. }
             | Self::UnsupportedMediaType
-            | Self::BodyTooLarge { .. } => "invalid_request_error",
+            | Self::BodyTooLarge { .. }
+            | Self::BodyTimeout { .. } => "invalid_request_error",
             Self::Unauthorized | Self::ForbiddenOrigin => "authentication_error",
             Self::RateLimited { .. } | Self::UpstreamStatus { status: 429, .. } => {
                 "rate_limit_error"

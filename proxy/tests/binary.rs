@@ -172,7 +172,11 @@ async fn slow_clients_are_cut_off_and_connections_are_capped() {
     let dir = std::env::temp_dir().join(format!("pddl-art-proxy-slow-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("proxy.toml");
-    std::fs::write(&path, "[limits]\nheader_read_timeout_secs = 1\nmax_connections = 3\n").unwrap();
+    std::fs::write(
+        &path,
+        "[limits]\nheader_read_timeout_secs = 1\nbody_read_timeout_secs = 1\nmax_connections = 3\n",
+    )
+    .unwrap();
     let (child, url) =
         start_binary(proxy(&["--listen", "127.0.0.1:0", "--config", path.to_str().unwrap()], &[]))
             .await;
@@ -192,6 +196,20 @@ async fn slow_clients_are_cut_off_and_connections_are_capped() {
         slow.write_all(b"GET /healthz HTTP/1.1\r\nHo").unwrap();
         let (closed, after) = closed_within(slow, Duration::from_secs(5));
         assert!(closed && after < Duration::from_secs(3), "held for {after:?}");
+        // A body sent slower than the limit allows: 408, and the connection closed.
+        let mut slow = std::net::TcpStream::connect(&addr2).unwrap();
+        slow.write_all(
+            b"POST /v1/chat/completions HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: 100\r\n\r\n{",
+        )
+        .unwrap();
+        slow.set_read_timeout(Some(Duration::from_secs(5))).unwrap();
+        let started = Instant::now();
+        let mut answer = Vec::new();
+        let _ = slow.read_to_end(&mut answer);
+        let answer = String::from_utf8_lossy(&answer);
+        assert!(answer.starts_with("HTTP/1.1 408"), "{answer}");
+        assert!(answer.contains("did not arrive within 1 s"), "{answer}");
+        assert!(started.elapsed() < Duration::from_secs(3), "held for {:?}", started.elapsed());
         // Three silent connections fill the cap; a fourth is closed at once.
         let held: Vec<_> = (0..3).map(|_| std::net::TcpStream::connect(&addr2).unwrap()).collect();
         std::thread::sleep(Duration::from_millis(200));
