@@ -258,7 +258,42 @@ pub fn read_demo(files: &Files) -> Result<DemoFile, DemoError> {
     }
 }
 
+/// Files over the demo format's limits, as defects (the edges check sizes before reading;
+/// files that arrive in memory are held to the same limits before anything is parsed).
+fn oversized(files: &Files, defects: &mut Vec<Defect>) {
+    use crate::archive::{MAX_FILE_BYTES, MAX_UNPACKED_BYTES};
+    let mut total: u64 = 0;
+    for (name, bytes) in files {
+        let size = bytes.len() as u64;
+        total = total.saturating_add(size);
+        if size > MAX_FILE_BYTES {
+            defects.push(Defect {
+                file: name.clone(),
+                line: None,
+                path: String::new(),
+                message: format!(
+                    "holds {size} bytes (a demo's file may hold at most {MAX_FILE_BYTES})"
+                ),
+            });
+        }
+    }
+    if total > MAX_UNPACKED_BYTES {
+        defects.push(Defect {
+            file: META_FILE.into(),
+            line: None,
+            path: String::new(),
+            message: format!(
+                "the demo's files hold {total} bytes in all (at most {MAX_UNPACKED_BYTES})"
+            ),
+        });
+    }
+}
+
 fn read_into(files: &Files, defects: &mut Vec<Defect>) -> Option<DemoFile> {
+    oversized(files, defects);
+    if !defects.is_empty() {
+        return None;
+    }
     let Some(meta_bytes) = files.get(META_FILE) else {
         let present: Vec<&str> = files.keys().take(8).map(String::as_str).collect();
         defects.push(Defect {
@@ -427,6 +462,25 @@ mod tests {
         for k in [0, 9, 10, 999_999, 1_000_000] {
             assert!(is_frame_file(&frame_file(k), k + 1) && !is_frame_file(&frame_file(k), k));
         }
+    }
+
+    #[test]
+    fn files_in_memory_over_the_limits_are_refused_before_parsing() {
+        let limit = crate::archive::MAX_FILE_BYTES as usize;
+        let files: Files = [
+            ("demo.json".to_string(), b"{".to_vec()),
+            ("frames/000000.png".to_string(), vec![0; limit + 1]),
+        ]
+        .into();
+        let e = read_demo(&files).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(
+            e.contains(&format!(
+                "frames/000000.png: holds {} bytes (a demo's file may hold at most {limit})",
+                limit + 1
+            )),
+            "{e}"
+        );
+        assert!(!e.contains("demo.json"), "nothing was parsed: {e}");
     }
 
     #[test]
