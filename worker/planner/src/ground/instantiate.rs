@@ -6,10 +6,10 @@ use std::ops::ControlFlow;
 
 use rustc_hash::{FxHashMap, FxHashSet};
 
-use super::GroundError;
 use super::bindings::{for_each_binding, objects_of};
 use super::lifted::{Arg, CostExpr, Formula, Lifted};
 use super::reach::{GAtom, Reachable};
+use super::{GroundError, GroundGuard};
 use crate::task::{CondEffect, FactId, GroundStats, Operator, Task};
 use pddl::ast::BinaryOp;
 use pddl::types::TypeId;
@@ -30,9 +30,15 @@ type Conj = (Vec<FactId>, Vec<FactId>);
 /// The most disjuncts one ground condition may have.
 const MAX_DISJUNCTS: usize = 4096;
 
-struct Grounder<'a> {
+struct Grounder<'a, 'g> {
     lifted: &'a Lifted,
     reach: &'a Reachable,
+    /// The caller's limits, consulted as quantifiers are expanded.
+    guard: &'a mut GroundGuard<'g>,
+    /// Parts of ground conditions built for the instance being instantiated.
+    parts: u64,
+    /// What the operators kept so far take, roughly, in bytes.
+    op_bytes: u64,
     fluent: Vec<bool>,
     init: FxHashSet<GAtom>,
     /// Reached atom index to task fact.
@@ -43,7 +49,11 @@ struct Grounder<'a> {
     unreachable_goal: Vec<String>,
 }
 
-pub(crate) fn instantiate(lifted: &Lifted, reach: &Reachable) -> Result<Task, GroundError> {
+pub(crate) fn instantiate(
+    lifted: &Lifted,
+    reach: &Reachable,
+    guard: &mut GroundGuard<'_>,
+) -> Result<Task, GroundError> {
     let mut fluent = vec![false; lifted.preds.len()];
     for a in &lifted.actions {
         for e in &a.effects {
@@ -54,6 +64,9 @@ pub(crate) fn instantiate(lifted: &Lifted, reach: &Reachable) -> Result<Task, Gr
     let mut g = Grounder {
         lifted,
         reach,
+        guard,
+        parts: 0,
+        op_bytes: 0,
         fluent,
         init,
         fact_of: FxHashMap::default(),
@@ -80,6 +93,8 @@ pub(crate) fn instantiate(lifted: &Lifted, reach: &Reachable) -> Result<Task, Gr
         for (v, &o) in variant.vars.iter().zip(&inst.binding) {
             env[*v as usize] = Some(o);
         }
+        g.parts = 0;
+        g.step()?;
         let pre = g.ground_all(&variant.items, &mut env, &action.var_types)?;
         let disjuncts = dnf(&pre)?;
         if disjuncts.is_empty() {
@@ -100,10 +115,12 @@ pub(crate) fn instantiate(lifted: &Lifted, reach: &Reachable) -> Result<Task, Gr
                 continue;
             };
             if seen.insert(op.clone()) {
+                g.op_bytes += operator_bytes(&op);
                 ops.push(op);
             }
         }
     }
+    g.parts = 0;
     let mut goal_env: Vec<Option<u32>> = vec![None; lifted.goal_var_types.len()];
     let goal = g.ground(&lifted.goal, &mut goal_env, &lifted.goal_var_types, true)?;
     let goal_disjuncts = dnf(&goal)?;
@@ -268,7 +285,30 @@ fn make_operator(
     })
 }
 
-impl Grounder<'_> {
+/// What an operator takes in the task, roughly: its lists (twice: the operator and its
+/// duplicate check) and fixed parts.
+fn operator_bytes(op: &Operator) -> u64 {
+    let facts = op.pre_pos.len() + op.pre_neg.len() + op.add.len() + op.del.len();
+    let cond: usize = op
+        .cond
+        .iter()
+        .map(|c| c.cond_pos.len() + c.cond_neg.len() + c.add.len() + c.del.len())
+        .sum();
+    2 * (4 * (facts + cond) as u64 + 160)
+}
+
+/// Bytes one part of a ground condition takes while it is built, roughly.
+const BYTES_PER_PART: u64 = 32;
+
+impl Grounder<'_, '_> {
+    /// One step of quantifier expansion: the caller's limits consulted every few thousand,
+    /// with what instantiation holds (the operators so far and the condition being built).
+    fn step(&mut self) -> Result<(), GroundError> {
+        self.parts += 1;
+        let bytes = self.op_bytes + self.parts * BYTES_PER_PART;
+        self.guard.tick_bytes(bytes, || "while its operators are instantiated".to_owned())
+    }
+
     fn value(env: &[Option<u32>], a: Arg) -> u32 {
         match a {
             Arg::Obj(o) => o,
@@ -306,6 +346,7 @@ impl Grounder<'_> {
         types: &[Vec<TypeId>],
         record_unreachable: bool,
     ) -> Result<G, GroundError> {
+        self.step()?;
         Ok(match f {
             Formula::True => G::True,
             Formula::False => G::False,
@@ -416,6 +457,7 @@ impl Grounder<'_> {
         let domains: Vec<Vec<u32>> =
             e.vars.iter().map(|v| objects_of(self.lifted, &types[*v as usize])).collect();
         for_each_binding::<GroundError>(&e.vars, &domains, env, |env| {
+            self.step()?;
             let c = self.ground(&e.cond, env, types, false)?;
             let disjuncts = dnf(&c)?;
             if disjuncts.is_empty() {

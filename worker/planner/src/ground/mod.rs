@@ -105,11 +105,9 @@ pub fn ground_with(
     max_memory_bytes: Option<u64>,
 ) -> Result<Task, GroundError> {
     let lifted = lifted::lower(domain, problem)?;
-    let reach = {
-        let mut guard = GroundGuard { control, ticks: 0, max_memory_bytes };
-        reach::reachable(&lifted, &mut guard)?
-    };
-    let mut task = instantiate::instantiate(&lifted, &reach)?;
+    let mut guard = GroundGuard { control, ticks: 0, max_memory_bytes };
+    let reach = reach::reachable(&lifted, &mut guard)?;
+    let mut task = instantiate::instantiate(&lifted, &reach, &mut guard)?;
     relevance::prune_irrelevant(&mut task);
     sort_operators(&mut task);
     Ok(task)
@@ -136,6 +134,33 @@ impl GroundGuard<'_> {
             self.check(facts, instances)
         } else {
             Ok(())
+        }
+    }
+
+    /// Counts one step of a phase whose tables take about `bytes`; every
+    /// [`TICKS_PER_CHECK`] steps, consults the limits (`phase` says where, in the message).
+    pub(crate) fn tick_bytes(
+        &mut self,
+        bytes: u64,
+        phase: impl FnOnce() -> String,
+    ) -> Result<(), GroundError> {
+        self.ticks += 1;
+        if !self.ticks.is_multiple_of(TICKS_PER_CHECK) {
+            return Ok(());
+        }
+        if let Some(kind) = self.control.check() {
+            return Err(GroundError::Limit(kind));
+        }
+        match self.max_memory_bytes {
+            Some(max) if bytes > max => Err(GroundError::TooLarge {
+                what: format!(
+                    "{}, its tables take about {} MiB, more than the memory limit of {} MiB",
+                    phase(),
+                    bytes >> 20,
+                    max >> 20
+                ),
+            }),
+            _ => Ok(()),
         }
     }
 
@@ -186,4 +211,48 @@ fn task_op_key(
         s.push_str(&objects[a as usize]);
     }
     s
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
+mod tests {
+    use super::*;
+    use crate::search::LimitKind;
+
+    /// One action with no parameters whose precondition quantifies over `n`³ bindings:
+    /// reachability is one instance, the expansion is in instantiation.
+    fn quantified(n: usize) -> (Domain, Problem) {
+        let domain = "(define (domain q) (:requirements :typing :universal-preconditions)
+            (:types obj) (:predicates (p ?a ?b ?c - obj) (done))
+            (:action go :parameters ()
+              :precondition (forall (?a ?b ?c - obj) (not (p ?a ?b ?c)))
+              :effect (done)))";
+        let objects: Vec<String> = (0..n).map(|k| format!("o{k}")).collect();
+        let problem = format!(
+            "(define (problem q1) (:domain q) (:objects {} - obj) (:init) (:goal (done)))",
+            objects.join(" ")
+        );
+        let a = pddl::analyze(pddl::Input { domain, problem: Some(&problem), plan: None });
+        assert!(!a.has_errors(), "{:?}", a.diagnostics);
+        (a.domain, a.problem.expect("a problem"))
+    }
+
+    #[test]
+    fn quantifier_expansion_consults_the_callers_control() {
+        let (domain, problem) = quantified(200);
+        let mut checks = 0;
+        let mut stop_at_the_second = || {
+            checks += 1;
+            (checks > 1).then_some(LimitKind::Time)
+        };
+        let stopped = ground_with(&domain, &problem, &mut stop_at_the_second, None);
+        assert!(matches!(stopped, Err(GroundError::Limit(LimitKind::Time))), "{stopped:?}");
+        // A memory limit is held there too, with the phase in the message.
+        let tight = ground_with(&domain, &problem, &mut crate::search::Unlimited, Some(64 << 10));
+        let Err(GroundError::TooLarge { what }) = tight else { panic!("{tight:?}") };
+        assert!(what.starts_with("while its operators are instantiated, its tables take about 0 MiB, more than the memory limit of 0 MiB"), "{what}");
+        // Unlimited, a small one grounds to its one operator.
+        let (domain, problem) = quantified(4);
+        assert_eq!(ground(&domain, &problem).unwrap().ops.len(), 1);
+    }
 }

@@ -48,10 +48,10 @@ struct Rule {
 /// The most bindings one rule may enumerate over unconstrained variables.
 const MAX_ENUMERATION: u64 = 20_000_000;
 
-struct Engine<'a> {
+struct Engine<'a, 'g> {
     lifted: &'a Lifted,
     /// The caller's limits, consulted as facts and instances are found.
-    guard: &'a mut GroundGuard<'a>,
+    guard: &'a mut GroundGuard<'g>,
     rules: Vec<Rule>,
     facts: Vec<GAtom>,
     index: FxHashMap<GAtom, u32>,
@@ -67,9 +67,9 @@ struct Engine<'a> {
     direct_effects: Vec<Vec<LAtom>>,
 }
 
-pub(crate) fn reachable<'a>(
+pub(crate) fn reachable<'a, 'g>(
     lifted: &'a Lifted,
-    guard: &'a mut GroundGuard<'a>,
+    guard: &'a mut GroundGuard<'g>,
 ) -> Result<Reachable, GroundError> {
     let n_real = lifted.preds.len() as u32;
     let mut rules = Vec::new();
@@ -190,7 +190,7 @@ fn collect_positive(f: &Formula, body: &mut Vec<LAtom>, eqs: &mut Vec<(Arg, Arg,
     }
 }
 
-impl Engine<'_> {
+impl Engine<'_, '_> {
     /// Asks the guard now (between facts of the fixpoint).
     fn check(&mut self) -> Result<(), GroundError> {
         self.guard.check(self.facts.len(), self.instances.len())
