@@ -53,10 +53,18 @@ wasm-bindgen --target web --no-typescript --out-dir "$stage" --out-name pddl_art
 # wasm-opt from npm binaryen only (Debian's binaryen 108 corrupts the output).
 wasm_opt="$root/node_modules/.bin/wasm-opt"
 if [[ -x "$wasm_opt" ]]; then
+  # Page and worker at once (each wasm-opt is one thread): about half the wall time.
+  opts=()
   for wasm in "$stage/app_bg.wasm" "$stage/pddl_art_web_bg.wasm"; do
     "$wasm_opt" -Oz --enable-simd --enable-bulk-memory --enable-nontrapping-float-to-int \
       --enable-sign-ext --enable-reference-types --enable-multivalue --enable-mutable-globals \
-      "$wasm" -o "$wasm.opt"
+      "$wasm" -o "$wasm.opt" &
+    opts+=($!)
+  done
+  for pid in "${opts[@]}"; do
+    wait "$pid"
+  done
+  for wasm in "$stage/app_bg.wasm" "$stage/pddl_art_web_bg.wasm"; do
     mv "$wasm.opt" "$wasm"
   done
 else
