@@ -123,12 +123,18 @@ test('a shared run opens read-only in a fresh browser with byte-identical PDDL, 
     assert.equal(await downloadText(other, 'problem.pddl'), problem);
     const states = await stageStates(other);
     assert.ok(Object.values(states).includes('corrected'), JSON.stringify(states));
-    // The version shown and the stage opened go into the address.
+    // The time shown, the version shown and the stage opened go into the address.
+    await other.click('#tl-forward');
+    await other.click('#tl-forward');
+    await other.click('#tl-forward');
+    const frameShown = await other.$eval('#timeline', (el) => el.dataset.frame);
+    assert.equal(frameShown, '3');
     await other.selectOption('#version', versions[0]);
     await other.click('li[data-stage="syntax"] .stage-head');
     await other.waitForFunction(() => location.hash.includes('v=') && location.hash.includes('stage=syntax'));
     const kept = await other.evaluate(() => location.href);
-    assert.match(kept, /#stage=syntax&v=0$/);
+    assert.match(kept, /#t=\d+\.\d\d&stage=syntax&v=0$/);
+    assert.doesNotMatch(kept, /#t=0\.00/);
     await shot(other, '13-shared-read-only');
     const again = await fresh.newPage();
     await again.goto(kept);
@@ -136,6 +142,8 @@ test('a shared run opens read-only in a fresh browser with byte-identical PDDL, 
     assert.equal(await again.inputValue('#version'), versions[0]);
     assert.equal(await again.getAttribute('li[data-stage="syntax"] .stage-head', 'aria-pressed'), 'true');
     assert.match(await again.textContent('#domain-title'), /version 0/);
+    await again.locator('#timeline').waitFor({ timeout: 30000 });
+    await again.waitForFunction((f) => document.querySelector('#timeline')?.dataset.frame === f, frameShown);
     // "Open as a new run" takes its inputs.
     await again.click('#fork');
     assert.equal(await again.locator('#read-only').count(), 0);

@@ -96,6 +96,18 @@ test('a model through the proxy is offered, sees frames the page drew, and finds
   assert.match(await exchange.textContent(), /Frames shown\s+demo frame \d+/);
   assert.match(await exchange.textContent(), /Reply\s+[\s\S]*\(define \(domain/);
   await shot(page, '42-model-exchange');
+  // The messages themselves, as the model got them: the prompt's text and the frames.
+  const messages = page.locator('li[data-stage="generate"] details.messages');
+  await messages.locator('summary').click();
+  assert.match(await messages.textContent(), /pddl-art prompt: generate/);
+  const frames = messages.locator('img.sent-frame');
+  assert.ok((await frames.count()) > 0, 'the frames sent are shown');
+  await frames.first().scrollIntoViewIfNeeded();
+  await page.waitForFunction(() => {
+    const img = document.querySelector('li[data-stage="generate"] img.sent-frame');
+    return img && img.complete && img.naturalWidth > 0;
+  });
+  await shot(page, '43-model-messages');
 
   const states = await stageStates(page);
   assert.deepEqual(Object.keys(states), PDDL_ART_STAGES);

@@ -111,6 +111,15 @@ pub fn blob_url(text: &str, mime: &str) -> Option<String> {
     web_sys::Url::create_object_url_with_blob(&blob).ok()
 }
 
+/// A Blob URL of `bytes` (an image), typed `mime`.
+pub fn bytes_url(bytes: &[u8], mime: &str) -> Option<String> {
+    let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes).into());
+    let options = web_sys::BlobPropertyBag::new();
+    options.set_type(mime);
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &options).ok()?;
+    web_sys::Url::create_object_url_with_blob(&blob).ok()
+}
+
 /// Frees a Blob URL.
 pub fn revoke(url: &str) {
     let _ = web_sys::Url::revoke_object_url(url);

@@ -1,6 +1,9 @@
 //! What the page shows of a run, read from the worker's messages: the stages of Algorithm 1
 //! with their state and details, and the final files. Plain data, no browser: tested natively.
 
+use std::sync::Arc;
+
+use protocol::{Exchange, ShownMessage, ShownPart};
 use serde_json::Value;
 
 /// Where a stage stands.
@@ -45,6 +48,8 @@ pub struct StageRow {
     pub corrected: bool,
     /// What happened, a line each.
     pub details: Vec<Detail>,
+    /// The model exchanges made while it ran, as they happened (live model runs only).
+    pub exchanges: Vec<Arc<ExchangeView>>,
 }
 
 /// One thing that happened in a stage: a line, and text shown as it is (diagnostics, a
@@ -167,6 +172,7 @@ impl StageRow {
             state: StageState::Pending,
             corrected: false,
             details: vec![],
+            exchanges: vec![],
         }
     }
 
@@ -215,6 +221,86 @@ pub fn stage_label(id: &str) -> String {
     }
 }
 
+/// A model exchange as the stage shows it: its images already URLs (made once, when it
+/// arrives, so that redrawing the stages copies no image).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExchangeView {
+    /// The system text.
+    pub system: Option<String>,
+    /// The messages sent.
+    pub messages: Vec<MessageView>,
+    /// The reply, or why there was none.
+    pub reply: Result<MessageView, String>,
+}
+
+/// One message: who speaks, and its pieces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MessageView {
+    /// `user`, `assistant`, `tool`.
+    pub role: String,
+    /// The pieces, in order.
+    pub parts: Vec<PartView>,
+}
+
+/// One piece of a message.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PartView {
+    /// Text.
+    Text(String),
+    /// An image sent, by its URL (none: it could not be shown).
+    Image(Option<String>),
+    /// A tool call, `name(arguments)`.
+    Call(String),
+    /// A tool's result.
+    Result(String),
+}
+
+impl ExchangeView {
+    /// `exchange`, its images made URLs by `url(bytes, mime)`.
+    pub fn of(exchange: &Exchange, url: &mut dyn FnMut(&[u8], &str) -> Option<String>) -> Self {
+        let mut message = |m: &ShownMessage| MessageView {
+            role: m.role.clone(),
+            parts: m
+                .parts
+                .iter()
+                .map(|p| match p {
+                    ShownPart::Text { text } => PartView::Text(text.clone()),
+                    ShownPart::Image { media_type, bytes } => {
+                        PartView::Image(url(bytes, media_type))
+                    }
+                    ShownPart::ToolCall { name, arguments } => {
+                        PartView::Call(format!("{name}({arguments})"))
+                    }
+                    ShownPart::ToolResult { content, is_error } => PartView::Result(if *is_error {
+                        format!("error: {content}")
+                    } else {
+                        content.clone()
+                    }),
+                })
+                .collect(),
+        };
+        ExchangeView {
+            system: exchange.system.clone(),
+            messages: exchange.messages.iter().map(&mut message).collect(),
+            reply: exchange.reply.as_ref().map(&mut message).map_err(Clone::clone),
+        }
+    }
+
+    /// The URLs of its images (to free them).
+    pub fn image_urls(&self) -> Vec<&str> {
+        let reply = self.reply.as_ref().ok().into_iter();
+        self.messages
+            .iter()
+            .chain(reply)
+            .flat_map(|m| &m.parts)
+            .filter_map(|p| match p {
+                PartView::Image(Some(url)) => Some(url.as_str()),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
 /// A run as the page shows it.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct RunView {
@@ -249,6 +335,15 @@ impl RunView {
                 self.stages.len() - 1
             }
         }
+    }
+
+    /// A model exchange of the live run: it belongs to the stage running.
+    pub fn exchange(&mut self, exchange: ExchangeView) {
+        let i = match self.current {
+            Some(i) => i,
+            None => self.row("generate"),
+        };
+        self.stages[i].exchanges.push(Arc::new(exchange));
     }
 
     fn note(&mut self, stage: Option<&str>, line: impl Into<Detail>) {
@@ -608,6 +703,44 @@ mod tests {
         assert_eq!(details[1].line, "asked: generate");
         assert!(details[1].exchange.as_deref().unwrap().ends_with("Reply\n(none: timeout)"));
         assert_eq!(details[2].line, "the provider failed: timeout");
+    }
+
+    #[test]
+    fn a_live_exchange_goes_to_the_stage_running() {
+        let mut run = RunView::new("pddl-art");
+        let sent = Exchange {
+            system: Some("You write PDDL.".into()),
+            messages: vec![ShownMessage {
+                role: "user".into(),
+                parts: vec![
+                    ShownPart::Text { text: "Draft it.".into() },
+                    ShownPart::Image { media_type: "image/png".into(), bytes: vec![1, 2] },
+                    ShownPart::ToolResult { content: "0.2".into(), is_error: true },
+                ],
+            }],
+            reply: Err("timeout".into()),
+        };
+        let mut made = Vec::new();
+        let exchange = ExchangeView::of(&sent, &mut |bytes, mime| {
+            made.push((bytes.to_vec(), mime.to_owned()));
+            Some("blob:1".into())
+        });
+        assert_eq!(made, [(vec![1, 2], "image/png".to_owned())]);
+        assert_eq!(
+            exchange.messages[0].parts,
+            [
+                PartView::Text("Draft it.".into()),
+                PartView::Image(Some("blob:1".into())),
+                PartView::Result("error: 0.2".into())
+            ]
+        );
+        assert_eq!(exchange.image_urls(), ["blob:1"]);
+        run.exchange(exchange.clone());
+        run.apply(&json!({"event": "stage_started", "stage": "initial_state"}));
+        run.exchange(exchange.clone());
+        run.exchange(exchange);
+        assert_eq!(run.stages[0].exchanges.len(), 1, "before any stage: the draft's");
+        assert_eq!(run.stages[3].exchanges.len(), 2);
     }
 
     #[test]

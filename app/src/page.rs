@@ -9,10 +9,11 @@ use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSu
 use serde_json::Value;
 
 use crate::link::{self, Incoming, Link};
-use crate::model::{RunResult, RunView};
+use crate::model::{ExchangeView, MessageView, PartView, RunResult, RunView};
 use crate::models;
 use crate::painter::Painter;
 use crate::pddl_view;
+use crate::playback::Lane;
 use crate::predicates::{self, StepChecks};
 use crate::share::{self, Fragment, Inputs, Shared};
 use crate::upload::{self, Upload};
@@ -115,6 +116,9 @@ pub(crate) struct State {
     problem: RwSignal<Option<Problem>>,
     /// A notice about the inputs or the opened run (an engine-version mismatch).
     notice: RwSignal<Option<String>>,
+    /// The time a shared run's address asks for (on the execution lane, if true), shown when
+    /// its tracks arrive.
+    pending_time: StoredValue<Option<(bool, f64)>>,
     /// The models the proxy offers (none until its list arrives).
     models: RwSignal<models::Catalog>,
     /// Draws the frames the worker's model runs show their model.
@@ -207,6 +211,7 @@ impl State {
             finished: RwSignal::new(None),
             problem: RwSignal::new(None),
             notice: RwSignal::new(None),
+            pending_time: StoredValue::new(None),
             models: RwSignal::new(models::Catalog::default()),
             painter: StoredValue::new_local(None),
             events: StoredValue::new(Vec::new()),
@@ -319,6 +324,15 @@ impl State {
                     _ => n.push(text),
                 });
             }
+            FromWorker::Exchange { run, exchange } if self.mine(run) => {
+                let view =
+                    ExchangeView::of(&exchange, &mut |bytes, mime| link::bytes_url(bytes, mime));
+                self.run.update(|r| {
+                    if let Some(r) = r {
+                        r.exchange(view);
+                    }
+                });
+            }
             FromWorker::Render { run, request, scene } => {
                 self.painter.with_value(|p| {
                     if let Some(p) = p {
@@ -363,6 +377,11 @@ impl State {
             FromWorker::Tracks { run, tracks } if self.tracks_for.get_value() == Some(run) => {
                 self.tracks_for.set_value(None);
                 self.viewer.load(*tracks);
+                if let Some((execution, t)) = self.pending_time.get_value() {
+                    self.pending_time.set_value(None);
+                    let lane = if execution { Lane::Execution } else { Lane::Demo };
+                    self.viewer.seek_time(lane, t as f32);
+                }
                 link::mark("pddl-art:tracks");
             }
             FromWorker::Failed { run, message, .. } if self.tracks_for.get_value() == Some(run) => {
@@ -383,6 +402,7 @@ impl State {
             | FromWorker::Event { .. }
             | FromWorker::Finished { .. }
             | FromWorker::Tracks { .. }
+            | FromWorker::Exchange { .. }
             | FromWorker::Failed { .. } => {}
         }
     }
@@ -399,6 +419,14 @@ impl State {
     /// Forgets the run shown (before a new run, or before opening another).
     fn clear_run(self) {
         self.clear_downloads();
+        // The images of the model exchanges shown.
+        self.run.with_untracked(|r| {
+            for row in r.iter().flat_map(|r| &r.stages) {
+                for url in row.exchanges.iter().flat_map(|x| x.image_urls()) {
+                    link::revoke(url);
+                }
+            }
+        });
         self.problem.set(None);
         self.notes.set(Vec::new());
         self.events.set_value(Vec::new());
@@ -512,6 +540,8 @@ impl State {
         }));
         self.ask_tracks();
         let fragment = Fragment::parse(&link::location_hash());
+        // The time shown is restored once the tracks arrive.
+        self.pending_time.set_value(fragment.t.map(|t| (fragment.execution, t)));
         if let Some(v) = fragment.v {
             self.shown_version.set(Some(v));
         }
@@ -769,14 +799,22 @@ pub fn App() -> impl IntoView {
     state.connect();
     state.route();
     state.list_models();
-    // A shared run's address keeps the stage and the version shown.
+    // A shared run's address keeps the time, the stage and the version shown (the time
+    // once playback stops: the address is not rewritten every frame).
     Effect::new(move |_| {
         let stage = state.open_stage.get();
         let v = state.shown_version.get();
-        if state.read_only.with(Option::is_some) {
-            let fragment = Fragment { t: None, stage, v }.to_text();
-            link::replace_url(&format!("{}{}", link::location_path(), fragment));
+        let viewer = state.viewer;
+        let (playing, lane, frame) = (viewer.playing.get(), viewer.lane.get(), viewer.frame.get());
+        if state.read_only.with(Option::is_none) || playing {
+            return;
         }
+        let t = viewer.tracks.with(|t| {
+            t.as_ref().and_then(|t| lane.track(t)).and_then(|t| t.times_s.get(frame).copied())
+        });
+        let execution = lane == Lane::Execution;
+        let fragment = Fragment { t: t.map(f64::from), execution, stage, v }.to_text();
+        link::replace_url(&format!("{}{}", link::location_path(), fragment));
     });
     view! {
         <header class="top">
@@ -1287,6 +1325,7 @@ fn stages(state: State) -> impl IntoView {
                                                 </li>
                                             }).collect::<Vec<_>>()}
                                         </ul>
+                                        {(!s.exchanges.is_empty()).then(|| messages_view(s.exchanges.clone()))}
                                     </li>
                                 }
                             })
@@ -1299,6 +1338,46 @@ fn stages(state: State) -> impl IntoView {
                 {move || state.notes.get().into_iter().map(|n| view! { <li>{n}</li> }).collect::<Vec<_>>()}
             </ul>
         </section>
+    }
+}
+
+/// A stage's model exchanges, folded: each message's text, the images sent, the tool calls
+/// and results, and the reply.
+fn messages_view(exchanges: Vec<std::sync::Arc<ExchangeView>>) -> impl IntoView {
+    let message = |m: &MessageView| {
+        view! {
+            <div class=format!("message {}", m.role)>
+                <p class="role">{m.role.clone()}</p>
+                {m.parts.iter().map(|p| match p {
+                    PartView::Text(t) => view! { <pre class="block" tabindex="0">{t.clone()}</pre> }.into_any(),
+                    PartView::Image(Some(url)) => view! {
+                        <img class="sent-frame" src=url.clone() alt="a frame sent to the model" loading="lazy" width="160" />
+                    }.into_any(),
+                    PartView::Image(None) => view! { <p class="hint">"(an image that cannot be shown)"</p> }.into_any(),
+                    PartView::Call(c) => view! { <pre class="block tool" tabindex="0">{format!("tool call {c}")}</pre> }.into_any(),
+                    PartView::Result(r) => view! { <pre class="block tool" tabindex="0">{format!("tool result {r}")}</pre> }.into_any(),
+                }).collect::<Vec<_>>()}
+            </div>
+        }
+    };
+    view! {
+        <details class="messages">
+            <summary>{format!("The model's messages ({} exchange(s))", exchanges.len())}</summary>
+            {exchanges.iter().enumerate().map(|(k, x)| view! {
+                <div class="model-exchange">
+                    <h4>{format!("Exchange {}", k + 1)}</h4>
+                    {x.system.clone().map(|t| view! {
+                        <p class="role">"system"</p>
+                        <pre class="block" tabindex="0">{t}</pre>
+                    })}
+                    {x.messages.iter().map(message).collect::<Vec<_>>()}
+                    {match &x.reply {
+                        Ok(m) => message(m).into_any(),
+                        Err(e) => view! { <p class="mismatch">{format!("No reply: {e}")}</p> }.into_any(),
+                    }}
+                </div>
+            }).collect::<Vec<_>>()}
+        </details>
     }
 }
 

@@ -141,6 +141,9 @@ impl Inputs {
 pub struct Fragment {
     /// The timeline's time in seconds.
     pub t: Option<f64>,
+    /// The timeline's lane, when it is the execution (`lane=execution`; the demonstration
+    /// otherwise).
+    pub execution: bool,
     /// The stage opened.
     pub stage: Option<String>,
     /// The PDDL version shown.
@@ -154,6 +157,7 @@ impl Fragment {
         for (k, v) in pairs(fragment) {
             match k.as_str() {
                 "t" => out.t = v.parse().ok().filter(|t: &f64| t.is_finite() && *t >= 0.0),
+                "lane" => out.execution = v == "execution",
                 "stage" if !v.is_empty() => out.stage = Some(v),
                 "v" => out.v = v.parse().ok(),
                 _ => {}
@@ -167,6 +171,9 @@ impl Fragment {
         let mut parts = Vec::new();
         if let Some(t) = self.t {
             parts.push(format!("t={t:.2}"));
+            if self.execution {
+                parts.push("lane=execution".to_owned());
+            }
         }
         if let Some(stage) = &self.stage {
             parts.push(format!("stage={}", encode(stage)));
@@ -352,9 +359,17 @@ mod tests {
 
     #[test]
     fn the_fragment_keeps_time_stage_and_version() {
-        let f = Fragment { t: Some(1.5), stage: Some("cross_validation".into()), v: Some(2) };
+        let f = Fragment {
+            t: Some(1.5),
+            execution: false,
+            stage: Some("cross_validation".into()),
+            v: Some(2),
+        };
         assert_eq!(f.to_text(), "#t=1.50&stage=cross_validation&v=2");
         assert_eq!(Fragment::parse(&f.to_text()), f);
+        let on_execution = Fragment { t: Some(3.0), execution: true, stage: None, v: None };
+        assert_eq!(on_execution.to_text(), "#t=3.00&lane=execution");
+        assert_eq!(Fragment::parse(&on_execution.to_text()), on_execution);
         assert_eq!(Fragment::parse("#t=nan&v=x&zzz"), Fragment::default());
         assert_eq!(Fragment::default().to_text(), "");
     }

@@ -116,6 +116,16 @@ impl Viewer {
         self.frame.set(frame);
     }
 
+    /// Shows `lane` at the frame shown at time `t_s` (a shared run's address).
+    pub fn seek_time(self, lane: Lane, t_s: f32) {
+        let frame = self.tracks.with_untracked(|t| {
+            t.as_ref().and_then(|t| lane.track(t)).map(|track| track.frame_at_time(t_s))
+        });
+        if let Some(frame) = frame {
+            self.seek(lane, frame);
+        }
+    }
+
     /// Moves the cursor by `delta` frames.
     pub fn step(self, delta: i64) {
         let lane = self.lane.get_untracked();

@@ -63,6 +63,13 @@ pub enum FromWorker {
         /// The message, as the CLI prints it.
         message: String,
     },
+    /// A model exchange of a run, as it happened (live runs only).
+    Exchange {
+        /// The run.
+        run: u64,
+        /// What was sent and what came back.
+        exchange: Box<crate::Exchange>,
+    },
     /// Render this picture and answer [`crate::ToWorker::Rendered`] with `request`: a frame a
     /// model is shown (the worker has no GPU; the page's renderer draws it).
     Render {

@@ -12,10 +12,12 @@
 //! progress as small typed values, and the motions the 3D view draws as [`Tracks`] (poses,
 //! never physics).
 
+mod exchange;
 mod from_worker;
 mod to_worker;
 pub mod track;
 
+pub use exchange::{Exchange, ShownMessage, ShownPart};
 pub use from_worker::{FailureKind, FromWorker, RunProgress, TaskSummary};
 pub use to_worker::{DemoFileBytes, Draft, Picture, RunSource, StartRun, ToWorker};
 pub use track::{GoalLiteral, PlanStates, StepSpan, StepState, Track, Tracks};

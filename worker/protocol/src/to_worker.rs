@@ -149,7 +149,7 @@ pub struct DemoFileBytes {
 }
 
 /// Bytes as standard base64 text (JSON has no bytes).
-mod base64_bytes {
+pub(crate) mod base64_bytes {
     use base64::Engine;
     use base64::engine::general_purpose::STANDARD;
     use serde::{Deserialize, Deserializer, Serializer, de::Error};

@@ -5,6 +5,7 @@
 //! expansion budget (a Web Worker is stopped from outside by terminating it, or cancelled by
 //! a message the worker reads at a run's pauses, `macrotask`).
 
+pub mod exchanges;
 #[cfg(target_arch = "wasm32")]
 pub mod macrotask;
 pub mod pictures;

@@ -14,6 +14,7 @@ use engine::{EngineError, Progress, ProviderInputs, ProviderSpec, RunRequest, So
 use pipeline::{CancelToken, Config, Pause, PddlPair};
 use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSummary, ToWorker};
 
+use crate::exchanges::PostingClient;
 use crate::pictures::Pictures;
 
 /// Where the worker's messages go (`postMessage` in the browser, a list in tests). Native
@@ -161,7 +162,13 @@ impl Session {
             let (inputs, renderer) = if request.provider.needs_images() {
                 let inputs = match session.connect.as_ref().map(|connect| connect()) {
                     Some(Ok((client, endpoint))) => {
-                        ProviderInputs { client: Some(client), endpoint, ..Default::default() }
+                        // Every exchange is shown to the page as it happens.
+                        let client = PostingClient::new(client, run, post.clone());
+                        ProviderInputs {
+                            client: Some(Box::new(client)),
+                            endpoint,
+                            ..Default::default()
+                        }
                     }
                     Some(Err(e)) => {
                         session.state.borrow_mut().runs.remove(&run);
@@ -672,6 +679,17 @@ mod tests {
         });
         let plan = record.expect("a record")["result"]["plan"].as_array().expect("a plan").len();
         assert_eq!(plan, 5, "the model's run finds the offline run's plan");
+        // Each exchange went to the page, the draft's with the frames it showed.
+        let exchanges: Vec<&protocol::Exchange> = seen
+            .iter()
+            .filter_map(|m| match m {
+                FromWorker::Exchange { run: 2, exchange } => Some(exchange.as_ref()),
+                _ => None,
+            })
+            .collect();
+        assert!(exchanges.len() > 5, "{} exchanges", exchanges.len());
+        let images = exchanges[0].messages.iter().flat_map(|m| &m.parts);
+        assert!(images.filter(|p| p.data_url().is_some()).count() > 0);
     }
 
     #[test]
