@@ -118,6 +118,9 @@ test('a model through the proxy is offered, sees frames the page drew, and finds
   assert.deepEqual(steps(await downloadText(page, 'plan')), offlinePlan);
   const notes = await page.textContent('#notes');
   assert.match(notes, /Rendering frames: (\d+) of \1/);
+  // Each model call is said as it starts: one line that counts up.
+  assert.match(notes, /Model calls: \d+, the latest asks: [a-z ]+/);
+  assert.equal((notes.match(/Model calls: /g) ?? []).length, 1);
   assert.match(notes, /fake\/vision-test via http:\/\/127\.0\.0\.1:\d+\/v1/);
   // The key never reaches the page or the record.
   const record = await downloadText(page, 'run.json');

@@ -164,6 +164,8 @@ fn demo_bytes(source: &RunSource) -> usize {
 
 /// How a frame count starts (counts replace each other in the notes).
 const RENDERING: &str = "Rendering frames: ";
+/// How the worker's line of a model call starts (`worker/web`'s `exchanges::ASKING`).
+const ASKING: &str = "Model calls: ";
 
 fn kind_word(kind: FailureKind) -> &'static str {
     match kind {
@@ -314,10 +316,11 @@ impl State {
             FromWorker::Progress { run, progress } if self.mine(run) => {
                 let text = progress_text(&progress);
                 self.notes.update(|n| match n.last_mut() {
-                    // Frame counts replace each other: one line that counts up.
+                    // Frame counts replace each other, and so do model calls: one line that
+                    // counts up.
                     Some(last)
-                        if matches!(progress, RunProgress::Rendering { .. })
-                            && last.starts_with(RENDERING) =>
+                        if (text.starts_with(RENDERING) && last.starts_with(RENDERING))
+                            || (text.starts_with(ASKING) && last.starts_with(ASKING)) =>
                     {
                         *last = text;
                     }

@@ -2,28 +2,41 @@
 //! on and posts what was sent (text, images, tool calls and results) and what came back
 //! ([`FromWorker::Exchange`]). The run record keeps the questions and replies only.
 
-use protocol::{Exchange, FromWorker, ShownMessage, ShownPart};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use protocol::{Exchange, FromWorker, RunProgress, ShownMessage, ShownPart};
 use vlm::{BoxFuture, ChatRequest, ChatResponse, Message, Part, VlmClient, VlmError};
 
 use crate::session::Post;
 
-/// A transport that shows the page each exchange of run `run`.
+/// How the progress line of a model call starts (the page keeps one such line, the latest).
+pub const ASKING: &str = "Model calls: ";
+
+/// A transport that shows the page each exchange of run `run`, and a progress line when
+/// each call starts.
 pub struct PostingClient {
     inner: Box<dyn VlmClient>,
     run: u64,
     post: Post,
+    calls: AtomicU64,
 }
 
 impl PostingClient {
     /// `inner`, with each of its exchanges posted for `run`.
     pub fn new(inner: Box<dyn VlmClient>, run: u64, post: Post) -> PostingClient {
-        PostingClient { inner, run, post }
+        PostingClient { inner, run, post, calls: AtomicU64::new(0) }
     }
 }
 
 impl VlmClient for PostingClient {
     fn chat<'a>(&'a self, req: &'a ChatRequest) -> BoxFuture<'a, Result<ChatResponse, VlmError>> {
         Box::pin(async move {
+            let call = self.calls.fetch_add(1, Ordering::Relaxed) + 1;
+            let text = format!("{ASKING}{call}, the latest asks: {}", stage_of(req));
+            (self.post)(FromWorker::Progress {
+                run: self.run,
+                progress: RunProgress::Note { text },
+            });
             let reply = self.inner.chat(req).await;
             (self.post)(FromWorker::Exchange {
                 run: self.run,
@@ -32,6 +45,20 @@ impl VlmClient for PostingClient {
             reply
         })
     }
+}
+
+/// The question a request asks: its prompt's `pddl-art prompt: STAGE` line, else `a
+/// question`.
+fn stage_of(req: &ChatRequest) -> String {
+    let texts = req.messages.iter().flat_map(|m| &m.parts).filter_map(|p| match p {
+        Part::Text(text) => Some(text.as_str()),
+        _ => None,
+    });
+    texts
+        .flat_map(|t| t.split("pddl-art prompt: ").skip(1))
+        .filter_map(|rest| rest.split([',', ' ']).next())
+        .find(|stage| *stage != "system" && !stage.is_empty())
+        .map_or_else(|| "a question".to_owned(), |s| s.replace('_', " "))
 }
 
 /// The exchange as the page shows it.
@@ -92,7 +119,10 @@ mod tests {
         let mut req = ChatRequest::new("m").with_system("You write PDDL.");
         req.messages.push(Message::new(
             Role::User,
-            vec![Part::text("Draft it."), Part::image(ImageType::Png, b"\x89PNG".to_vec())],
+            vec![
+                Part::text("<!-- pddl-art prompt: initial_state, version 1 -->\nDraft it."),
+                Part::image(ImageType::Png, b"\x89PNG".to_vec()),
+            ],
         ));
         let first = pipeline::run::ready::now(client.chat(&req)).expect("scripted: at once");
         assert!(first.is_ok());
@@ -100,12 +130,16 @@ mod tests {
         assert_eq!(second.unwrap_err(), VlmError::Timeout);
         let posted = posted.lock().unwrap();
         let [
+            FromWorker::Progress { run: 4, progress: RunProgress::Note { text: asking } },
             FromWorker::Exchange { run: 4, exchange: one },
+            FromWorker::Progress { run: 4, progress: RunProgress::Note { text: again } },
             FromWorker::Exchange { run: 4, exchange: two },
         ] = &posted[..]
         else {
             panic!("{posted:?}")
         };
+        assert_eq!(asking, "Model calls: 1, the latest asks: initial state");
+        assert_eq!(again, "Model calls: 2, the latest asks: initial state");
         assert_eq!(one.system.as_deref(), Some("You write PDDL."));
         assert_eq!(one.messages[0].role, "user");
         assert_eq!(
