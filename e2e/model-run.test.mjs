@@ -93,14 +93,16 @@ test('a model through the proxy is offered, sees frames the page drew, and finds
   const exchange = page.locator('li[data-stage="generate"] details.exchange').first();
   assert.match(await page.textContent('li[data-stage="generate"]'), /asked: generate, \d+ frame\(s\) shown/);
   await exchange.locator('summary').click();
+  await exchange.locator('pre').waitFor();
   assert.match(await exchange.textContent(), /Frames shown\s+demo frame \d+/);
   assert.match(await exchange.textContent(), /Reply\s+[\s\S]*\(define \(domain/);
   await shot(page, '42-model-exchange');
   // The messages themselves, as the model got them: the prompt's text and the frames.
   const messages = page.locator('li[data-stage="generate"] details.messages');
   await messages.locator('summary').click();
-  assert.match(await messages.textContent(), /pddl-art prompt: generate/);
   const frames = messages.locator('img.sent-frame');
+  await frames.first().waitFor();
+  assert.match(await messages.textContent(), /pddl-art prompt: generate/);
   assert.ok((await frames.count()) > 0, 'the frames sent are shown');
   await frames.first().scrollIntoViewIfNeeded();
   await page.waitForFunction(() => {

@@ -9,7 +9,7 @@ use protocol::{FailureKind, FromWorker, RunProgress, RunSource, StartRun, TaskSu
 use serde_json::Value;
 
 use crate::link::{self, Incoming, Link};
-use crate::model::{ExchangeView, MessageView, PartView, RunResult, RunView};
+use crate::model::{ExchangeView, MessageView, PartView, RunResult, RunView, StageRow};
 use crate::models;
 use crate::painter::Painter;
 use crate::pddl_view;
@@ -1290,51 +1290,13 @@ fn stages(state: State) -> impl IntoView {
             <h2 id="stages-title">"Stages"</h2>
             <p class="run-status" role="status" aria-live="polite">{status}</p>
             <ol class="stage-list">
-                {move || {
-                    state.run.with(|run| {
-                        run.iter()
-                            .flat_map(|r| r.stages.iter())
-                            .map(|s| {
-                                let word = s.state.word();
-                                let id = s.id.clone();
-                                let id_open = s.id.clone();
-                                let open = move || state.open_stage.get().as_deref() == Some(id_open.as_str());
-                                let pressed = open.clone();
-                                view! {
-                                    <li class=format!("stage {word}") class:open=open data-stage=s.id.clone() data-state=word>
-                                        <button
-                                            type="button"
-                                            class="stage-head"
-                                            aria-pressed=move || if pressed() { "true" } else { "false" }
-                                            on:click=move |_| state.open_stage.set(Some(id.clone()))
-                                        >
-                                            <span class="stage-name">{s.label()}</span>
-                                            <span class="badge">{word}</span>
-                                        </button>
-                                        <ul class="details">
-                                            {s.details.iter().map(|d| view! {
-                                                <li>
-                                                    {match d.step {
-                                                        Some(step) => step_button(state, step - 1, d.line.clone()).into_any(),
-                                                        None => d.line.clone().into_any(),
-                                                    }}
-                                                    {d.block.clone().map(|b| view! { <pre class="block" tabindex="0">{b}</pre> })}
-                                                    {d.exchange.clone().map(|x| view! {
-                                                        <details class="exchange">
-                                                            <summary>"The exchange"</summary>
-                                                            <pre class="block" tabindex="0">{x}</pre>
-                                                        </details>
-                                                    })}
-                                                </li>
-                                            }).collect::<Vec<_>>()}
-                                        </ul>
-                                        {(!s.exchanges.is_empty()).then(|| messages_view(s.exchanges.clone()))}
-                                    </li>
-                                }
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                }}
+                // Keyed: a stage is drawn again only when it changed (an event changes one
+                // stage; redrawing all of them on every event made long runs slow).
+                <For
+                    each=move || state.run.with(|run| run.iter().flat_map(|r| r.stages.clone()).collect::<Vec<_>>())
+                    key=stage_key
+                    children=move |s: StageRow| stage_item(state, s)
+                />
             </ol>
             <h3>"Progress"</h3>
             <ul class="notes" id="notes">
@@ -1346,7 +1308,75 @@ fn stages(state: State) -> impl IntoView {
 
 /// A stage's model exchanges, folded: each message's text, the images sent, the tool calls
 /// and results, and the reply.
+/// What a stage's drawing depends on: a line added, a line lengthened (a verdict joins its
+/// segment's line), a new state or exchange.
+fn stage_key(s: &StageRow) -> (String, &'static str, bool, usize, usize, usize) {
+    let text: usize =
+        s.details.iter().map(|d| d.line.len() + d.block.as_ref().map_or(0, String::len)).sum();
+    (s.id.clone(), s.state.word(), s.corrected, s.details.len(), text, s.exchanges.len())
+}
+
+/// One stage of the list: its head (opens it) and what happened in it.
+fn stage_item(state: State, s: StageRow) -> impl IntoView {
+    let word = s.state.word();
+    let id = s.id.clone();
+    let id_open = s.id.clone();
+    let open = move || state.open_stage.get().as_deref() == Some(id_open.as_str());
+    let pressed = open.clone();
+    view! {
+        <li class=format!("stage {word}") class:open=open data-stage=s.id.clone() data-state=word>
+            <button
+                type="button"
+                class="stage-head"
+                aria-pressed=move || if pressed() { "true" } else { "false" }
+                on:click=move |_| state.open_stage.set(Some(id.clone()))
+            >
+                <span class="stage-name">{s.label()}</span>
+                <span class="badge">{word}</span>
+            </button>
+            <ul class="details">
+                {s.details.iter().map(|d| view! {
+                    <li>
+                        {match d.step {
+                            Some(step) => step_button(state, step - 1, d.line.clone()).into_any(),
+                            None => d.line.clone().into_any(),
+                        }}
+                        {d.block.clone().map(|b| view! { <pre class="block" tabindex="0">{b}</pre> })}
+                        {d.exchange.clone().map(|x| folded("exchange", "The exchange".into(), move || view! {
+                            <pre class="block" tabindex="0">{x.clone()}</pre>
+                        }))}
+                    </li>
+                }).collect::<Vec<_>>()}
+            </ul>
+            {(!s.exchanges.is_empty()).then(|| messages_view(s.exchanges.clone()))}
+        </li>
+    }
+}
+
+/// A `<details>` whose body is made only once it is opened (the stage list is redrawn on
+/// every event: its folded exchanges must cost nothing while closed).
+fn folded<V: IntoView + 'static>(
+    class: &'static str,
+    summary: String,
+    body: impl Fn() -> V + Send + Sync + 'static,
+) -> impl IntoView {
+    let open = RwSignal::new(false);
+    view! {
+        <details class=class on:toggle=move |ev| {
+            open.set(event_target::<web_sys::HtmlDetailsElement>(&ev).open());
+        }>
+            <summary>{summary}</summary>
+            {move || open.get().then(&body)}
+        </details>
+    }
+}
+
 fn messages_view(exchanges: Vec<std::sync::Arc<ExchangeView>>) -> impl IntoView {
+    let summary = format!("The model's messages ({} exchange(s))", exchanges.len());
+    folded("messages", summary, move || messages_body(&exchanges))
+}
+
+fn messages_body(exchanges: &[std::sync::Arc<ExchangeView>]) -> impl IntoView + use<> {
     let message = |m: &MessageView| {
         view! {
             <div class=format!("message {}", m.role)>
@@ -1364,8 +1394,7 @@ fn messages_view(exchanges: Vec<std::sync::Arc<ExchangeView>>) -> impl IntoView 
         }
     };
     view! {
-        <details class="messages">
-            <summary>{format!("The model's messages ({} exchange(s))", exchanges.len())}</summary>
+        <div class="messages-body">
             {exchanges.iter().enumerate().map(|(k, x)| view! {
                 <div class="model-exchange">
                     <h4>{format!("Exchange {}", k + 1)}</h4>
@@ -1380,7 +1409,7 @@ fn messages_view(exchanges: Vec<std::sync::Arc<ExchangeView>>) -> impl IntoView 
                     }}
                 </div>
             }).collect::<Vec<_>>()}
-        </details>
+        </div>
     }
 }
 
