@@ -1293,9 +1293,13 @@ fn stages(state: State) -> impl IntoView {
                 // Keyed: a stage is drawn again only when it changed (an event changes one
                 // stage; redrawing all of them on every event made long runs slow).
                 <For
-                    each=move || state.run.with(|run| run.iter().flat_map(|r| r.stages.clone()).collect::<Vec<_>>())
-                    key=stage_key
-                    children=move |s: StageRow| stage_item(state, s)
+                    // The keys only: a stage is copied out of the run when it is drawn.
+                    each=move || state.run.with(|run| run.iter().flat_map(|r| r.stages.iter().map(stage_key).enumerate()).collect::<Vec<_>>())
+                    key=|(_, key): &(usize, StageKey)| key.clone()
+                    children=move |(i, _): (usize, StageKey)| {
+                        let stage = state.run.with_untracked(|r| r.as_ref().and_then(|r| r.stages.get(i).cloned()));
+                        stage.map(|s| stage_item(state, s))
+                    }
                 />
             </ol>
             <h3>"Progress"</h3>
@@ -1310,7 +1314,9 @@ fn stages(state: State) -> impl IntoView {
 /// and results, and the reply.
 /// What a stage's drawing depends on: a line added, a line lengthened (a verdict joins its
 /// segment's line), a new state or exchange.
-fn stage_key(s: &StageRow) -> (String, &'static str, bool, usize, usize, usize) {
+type StageKey = (String, &'static str, bool, usize, usize, usize);
+
+fn stage_key(s: &StageRow) -> StageKey {
     let text: usize =
         s.details.iter().map(|d| d.line.len() + d.block.as_ref().map_or(0, String::len)).sum();
     (s.id.clone(), s.state.word(), s.corrected, s.details.len(), text, s.exchanges.len())

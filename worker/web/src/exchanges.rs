@@ -47,9 +47,14 @@ impl VlmClient for PostingClient {
     }
 }
 
-/// The question a request asks: its prompt's `pddl-art prompt: STAGE` line, else `a
-/// question`.
+/// The question a request asks, in words (`initial state`), from its prompt's stage.
 fn stage_of(req: &ChatRequest) -> String {
+    prompt_stage(req).map_or_else(|| "a question".to_owned(), |s| s.replace('_', " "))
+}
+
+/// The stage of a request's prompt: the id on its `pddl-art prompt: STAGE, version N` line
+/// (not the system prompt's).
+pub(crate) fn prompt_stage(req: &ChatRequest) -> Option<&str> {
     let texts = req.messages.iter().flat_map(|m| &m.parts).filter_map(|p| match p {
         Part::Text(text) => Some(text.as_str()),
         _ => None,
@@ -58,7 +63,6 @@ fn stage_of(req: &ChatRequest) -> String {
         .flat_map(|t| t.split("pddl-art prompt: ").skip(1))
         .filter_map(|rest| rest.split([',', ' ']).next())
         .find(|stage| *stage != "system" && !stage.is_empty())
-        .map_or_else(|| "a question".to_owned(), |s| s.replace('_', " "))
 }
 
 /// The exchange as the page shows it.

@@ -584,21 +584,10 @@ mod tests {
             &'a self,
             req: &'a vlm::ChatRequest,
         ) -> vlm::BoxFuture<'a, Result<vlm::ChatResponse, vlm::VlmError>> {
-            let mut prompt = String::new();
-            for part in req.messages.iter().flat_map(|m| &m.parts) {
-                match part {
-                    vlm::Part::Text(text) => prompt.push_str(text),
-                    vlm::Part::Image { .. } => *self.0.images.lock().unwrap() += 1,
-                    _ => {}
-                }
-            }
-            let stage = prompt
-                .split("pddl-art prompt: ")
-                .skip(1)
-                .filter_map(|rest| rest.split([',', ' ']).next())
-                .find(|stage| *stage != "system")
-                .unwrap_or_default()
-                .to_owned();
+            let images = req.messages.iter().flat_map(|m| &m.parts);
+            *self.0.images.lock().unwrap() +=
+                images.filter(|p| matches!(p, vlm::Part::Image { .. })).count();
+            let stage = crate::exchanges::prompt_stage(req).unwrap_or_default().to_owned();
             let reply = self.0.replies.lock().unwrap().get_mut(&stage).and_then(|r| r.pop_front());
             Box::pin(async move {
                 reply.map(|r| vlm::ScriptedClient::text_response(&r)).ok_or_else(|| {

@@ -127,14 +127,15 @@ const BYTES_PER_ITEM: u64 = 160;
 const TICKS_PER_CHECK: u64 = 4096;
 
 impl GroundGuard<'_> {
+    /// Counts one step: true every [`TICKS_PER_CHECK`] steps, when the limits are due.
+    fn due(&mut self) -> bool {
+        self.ticks += 1;
+        self.ticks.is_multiple_of(TICKS_PER_CHECK)
+    }
+
     /// Counts one step; every [`TICKS_PER_CHECK`] steps, consults the limits.
     pub(crate) fn tick(&mut self, facts: usize, instances: usize) -> Result<(), GroundError> {
-        self.ticks += 1;
-        if self.ticks.is_multiple_of(TICKS_PER_CHECK) {
-            self.check(facts, instances)
-        } else {
-            Ok(())
-        }
+        if self.due() { self.check(facts, instances) } else { Ok(()) }
     }
 
     /// Counts one step of a phase whose tables take about `bytes`; every
@@ -144,40 +145,41 @@ impl GroundGuard<'_> {
         bytes: u64,
         phase: impl FnOnce() -> String,
     ) -> Result<(), GroundError> {
-        self.ticks += 1;
-        if !self.ticks.is_multiple_of(TICKS_PER_CHECK) {
+        if !self.due() {
             return Ok(());
         }
-        if let Some(kind) = self.control.check() {
-            return Err(GroundError::Limit(kind));
-        }
-        match self.max_memory_bytes {
-            Some(max) if bytes > max => Err(GroundError::TooLarge {
-                what: format!(
-                    "{}, its tables take about {} MiB, more than the memory limit of {} MiB",
-                    phase(),
-                    bytes >> 20,
-                    max >> 20
-                ),
-            }),
-            _ => Ok(()),
-        }
+        self.consult(bytes, |mib, max| {
+            format!(
+                "{}, its tables take about {mib} MiB, more than the memory limit of {max} MiB",
+                phase()
+            )
+        })
     }
 
     /// Consults the limits now.
     pub(crate) fn check(&mut self, facts: usize, instances: usize) -> Result<(), GroundError> {
+        let estimate = (facts as u64 + instances as u64) * BYTES_PER_ITEM;
+        self.consult(estimate, |mib, max| {
+            format!(
+                "after {facts} reachable facts and {instances} action instances its tables take about {mib} MiB, more than the memory limit of {max} MiB, and reachability is not done"
+            )
+        })
+    }
+
+    /// The caller's control, then the memory limit against tables of about `bytes`;
+    /// `what(MiB, limit MiB)` words the second.
+    fn consult(
+        &mut self,
+        bytes: u64,
+        what: impl FnOnce(u64, u64) -> String,
+    ) -> Result<(), GroundError> {
         if let Some(kind) = self.control.check() {
             return Err(GroundError::Limit(kind));
         }
-        let estimate = (facts as u64 + instances as u64) * BYTES_PER_ITEM;
         match self.max_memory_bytes {
-            Some(max) if estimate > max => Err(GroundError::TooLarge {
-                what: format!(
-                    "after {facts} reachable facts and {instances} action instances its tables take about {} MiB, more than the memory limit of {} MiB, and reachability is not done",
-                    estimate >> 20,
-                    max >> 20
-                ),
-            }),
+            Some(max) if bytes > max => {
+                Err(GroundError::TooLarge { what: what(bytes >> 20, max >> 20) })
+            }
             _ => Ok(()),
         }
     }
