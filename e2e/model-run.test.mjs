@@ -18,7 +18,6 @@ import {
   launch,
   openApp,
   root,
-  runToTheEnd,
   scratch,
   shot,
   stageStates,
@@ -87,7 +86,29 @@ test('a model through the proxy is offered, sees frames the page drew, and finds
   await choose(page, { task: 'check-oil', seed: 0, provider: 'fake/vision-test', method: 'pddl-art' });
   assert.match(await page.textContent('#provider-note'), /sees the frames/);
   await shot(page, '40-model-chosen');
-  await runToTheEnd(page);
+  // A run in progress, held at its first stage-2 question: the worker's call to the proxy
+  // waits until the screenshot is taken (Playwright's routing sees the worker's fetch).
+  let release;
+  const released = new Promise((resolve) => { release = resolve; });
+  let held;
+  const heldRequest = new Promise((resolve) => { held = resolve; });
+  await context.route((u) => u.pathname.startsWith('/v1/') && u.pathname !== '/v1/models', async (route) => {
+    if ((route.request().postData() ?? '').includes('pddl-art prompt: evaluate_predicates')) {
+      held();
+      await released;
+    }
+    await route.continue();
+  });
+  await page.click('#start');
+  await heldRequest;
+  await page.locator('li[data-stage="cross_validation"][data-state="running"]').waitFor();
+  await page.waitForFunction(() => /Model calls: \d+, the latest asks: evaluate predicates/.test(document.querySelector('#notes')?.textContent ?? ''));
+  assert.equal(await page.locator('li[data-stage="execution"]').getAttribute('data-state'), 'passed');
+  assert.equal(await page.locator('#plan').count(), 0, 'no result while the run is held');
+  await shot(page, '44-model-in-progress');
+  release();
+  await page.locator('#plan').waitFor({ timeout: 90000 });
+  await context.unrouteAll();
   await shot(page, '41-model-finished');
   // Each stage opens to its exchanges: the draft question with the keyframes shown.
   const exchange = page.locator('li[data-stage="generate"] details.exchange').first();
