@@ -22,11 +22,6 @@ impl CliRenderer {
             .map(|r| CliRenderer(Mutex::new(r)))
             .map_err(|e| crate::render_frame::render_error(&e))
     }
-
-    /// A renderer, or `None` when there is no graphics adapter (nothing is printed).
-    pub fn try_new() -> Option<CliRenderer> {
-        render::Renderer::new_headless().ok().map(|r| CliRenderer(Mutex::new(r)))
-    }
 }
 
 impl Renderer for CliRenderer {

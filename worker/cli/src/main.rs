@@ -15,6 +15,7 @@ mod render_frame;
 mod run_cmd;
 mod segments;
 mod sim_inputs;
+mod status;
 mod tasks;
 mod validate;
 mod vlm;

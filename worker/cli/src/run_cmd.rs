@@ -1,6 +1,7 @@
 //! `pddl-art run TASK|DEMO --provider P [--method M] [--start-from DOMAIN PROBLEM] --out DIR`:
 //! one PDDL-ART run with live progress; writes `domain.pddl`, `problem.pddl`, `plan` and the
-//! run record `run.json` to DIR (and, for a built-in task, the demo it recorded).
+//! run record `run.json` to DIR (and, for a built-in task with `--write-demo`, the demo it
+//! recorded, frames rendered).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -13,6 +14,7 @@ use crate::exit;
 use crate::files::read;
 use crate::output::{errln, outln};
 use crate::sim_inputs;
+use crate::status::Status;
 
 /// `pddl-art run`.
 #[derive(clap::Args)]
@@ -57,12 +59,19 @@ pub struct RunArgs {
     /// Print every event as a JSON line instead of the progress lines.
     #[arg(long)]
     events: bool,
+    /// For a built-in task: render the recorded demo's frames and write it to DIR/demo
+    /// (a provider that looks at images always renders them). Without it an offline run
+    /// renders nothing: the demo is reproducible from the task and seed in run.json.
+    #[arg(long)]
+    write_demo: bool,
 }
 
-fn progress(e: &Event) {
+/// The line an event is said in on stderr, if any (most events are said by their stage's
+/// lines; `--events` prints them all).
+fn progress_line(e: &Event) -> Option<String> {
     use pipeline::run::event::Event as E;
-    match e {
-        E::StageStarted { stage } => errln!("[{stage:?}] started"),
+    Some(match e {
+        E::StageStarted { stage } => format!("[{stage:?}] started"),
         E::StageFinished { stage, passed, note, not_run } => {
             let how = match (*passed, *not_run) {
                 (_, true) => "did not run",
@@ -70,25 +79,25 @@ fn progress(e: &Event) {
                 (false, false) => "did not pass",
             };
             if note.is_empty() {
-                errln!("[{stage:?}] {how}");
+                format!("[{stage:?}] {how}")
             } else {
-                errln!("[{stage:?}] {how}: {note}");
+                format!("[{stage:?}] {how}: {note}")
             }
         }
         E::Version { version } => {
-            errln!("  version {} ({} changed lines)", version.number, version.diff.len())
+            format!("  version {} ({} changed lines)", version.number, version.diff.len())
         }
         E::Correction { check, round } => {
-            errln!("  correcting the {} (round {round})", check.describe())
+            format!("  correcting the {} (round {round})", check.describe())
         }
-        E::Planner { report, .. } if report.ok => errln!("  plan: {} steps", report.plan.len()),
-        E::Planner { report, .. } => errln!("  no plan: {}", report.feedback),
+        E::Planner { report, .. } if report.ok => format!("  plan: {} steps", report.plan.len()),
+        E::Planner { report, .. } => format!("  no plan: {}", report.feedback),
         E::Executed { report, .. } => match &report.failure {
-            Some(f) => errln!("  execution failed: {f}"),
-            None => errln!("  executed {} steps", report.steps.len()),
+            Some(f) => format!("  execution failed: {f}"),
+            None => format!("  executed {} steps", report.steps.len()),
         },
         E::Verdict { mismatches, stage, .. } if !mismatches.is_empty() && stage.is_nl2plan() => {
-            errln!("  issues: {}", mismatches.join("; "));
+            format!("  issues: {}", mismatches.join("; "))
         }
         E::Asked {
             question:
@@ -98,21 +107,19 @@ fn progress(e: &Event) {
                     ..
                 },
             ..
-        } => errln!("  action `{action}`"),
+        } => format!("  action `{action}`"),
         E::Verdict { mismatches, step, .. } if !mismatches.is_empty() => {
             let at = step.map(|s| format!(" (step {s})")).unwrap_or_default();
-            errln!("  mismatches{at}: {}", mismatches.join("; "));
+            format!("  mismatches{at}: {}", mismatches.join("; "))
         }
-        E::UnusableReply { reason } => errln!("  unusable reply: {reason}"),
-        E::Unmatched { step, cost_per_sample, .. } => {
-            errln!(
-                "  step {step}: no demonstrated motion resembles it (DTW cost {cost_per_sample:.3}/sample): not cross-validated"
-            )
-        }
-        E::Asked { reply: Err(e), .. } => errln!("  no answer: {e}"),
-        E::NotChecked { step, reason, .. } => errln!("  step {step}: not checked: {reason}"),
-        _ => {}
-    }
+        E::UnusableReply { reason } => format!("  unusable reply: {reason}"),
+        E::Unmatched { step, cost_per_sample, .. } => format!(
+            "  step {step}: no demonstrated motion resembles it (DTW cost {cost_per_sample:.3}/sample): not cross-validated"
+        ),
+        E::Asked { reply: Err(e), .. } => format!("  no answer: {e}"),
+        E::NotChecked { step, reason, .. } => format!("  step {step}: not checked: {reason}"),
+        _ => return None,
+    })
 }
 
 /// Runs `pddl-art run`.
@@ -165,20 +172,18 @@ pub fn run(args: RunArgs) -> u8 {
         },
         _ => None,
     };
-    // Frames: a recorded task's, and the execution's for a model. Without a graphics adapter
-    // a provider that does not look at images still runs.
-    let renderer: Option<Arc<dyn Renderer>> = if from_task || provider.needs_images() {
-        match edge::CliRenderer::try_new() {
-            Some(r) => Some(Arc::new(r)),
-            None if !provider.needs_images() => None,
-            None => match edge::CliRenderer::new() {
+    // Frames: rendered only when something looks at them: a model (the demo's and the
+    // execution's), or the demo written with --write-demo. An offline run of a task renders
+    // none (rendering the 1,062 frames of cooking prep II took 17 of its 18 s).
+    let renderer: Option<Arc<dyn Renderer>> =
+        if provider.needs_images() || (from_task && args.write_demo) {
+            match edge::CliRenderer::new() {
                 Ok(r) => Some(Arc::new(r)),
                 Err(code) => return code,
-            },
-        }
-    } else {
-        None
-    };
+            }
+        } else {
+            None
+        };
     let request = RunRequest { source, provider, config, seed: args.seed, start_from };
     let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
         Ok(r) => r,
@@ -188,22 +193,45 @@ pub fn run(args: RunArgs) -> u8 {
         }
     };
     let (events, shown) = (args.events, args.source.clone());
-    let mut sink = move |p: Progress<'_>| match p {
+    let mut status = Status::new();
+    let mut calls = 0usize;
+    let mut sink = move |p: Progress<'_>| {
+        match p {
         // Without frames there is no demo worth writing: the CLI says so where it writes.
-        Progress::Note(n) if n == engine::NO_FRAMES_NOTE => {
-            errln!("note: {n}; the demo is not written to the output folder")
-        }
-        Progress::Note(n) => errln!("note: {n}"),
+        Progress::Note(n) if n == engine::NO_FRAMES_NOTE => status.line(&format!(
+            "note: {n}; the demo is not written to the output folder (--write-demo renders and writes it)"
+        )),
+        Progress::Note(n) => status.line(&format!("note: {n}")),
         Progress::Started { provider, method } => {
-            errln!("pddl-art run: {shown} with {provider} ({method})")
+            status.line(&format!("pddl-art run: {shown} with {provider} ({method})"))
         }
-        Progress::Event(e) if events => outln!("{}", serde_json::to_string(e).unwrap_or_default()),
-        Progress::Event(e) => progress(e),
-        Progress::Recording { .. } | Progress::Rendering { .. } => {}
+        Progress::Recording { task, seed } => {
+            status.line(&format!("recording the expert demonstration of {task} (seed {seed})"))
+        }
+        Progress::Rendering { done, total } => status.count("rendering frames", done, total),
+        Progress::Event(e) if events => {
+            status.end();
+            outln!("{}", serde_json::to_string(e).unwrap_or_default())
+        }
+        Progress::Event(e) => {
+            if let Event::Asked { question, .. } = e {
+                calls += 1;
+                status.tally(&format!(
+                    "  model calls: {calls}, the latest: {}",
+                    question.kind().replace('_', " ")
+                ));
+            }
+            if let Some(line) = progress_line(e) {
+                status.line(&line);
+            }
+        }
+    }
     };
     let cancel = CancelToken::new();
     let run =
         runtime.block_on(engine::run(&request, renderer, inputs, &mut sink, &cancel, &NoPause));
+    // Ends a counting line on screen before the result is printed.
+    drop(sink);
     let output = match run {
         Ok(o) => o,
         Err(e) => return edge::engine_error(&e, &args.source),
@@ -269,9 +297,20 @@ fn write_outputs(
         w("plan", &plan)?;
     }
     w("run.json", &record.to_json())?;
-    if let Some(d) = demo {
-        let files = demo::write::to_files(&d.demo, &d.annotations).map_err(|e| e.to_string())?;
-        sim_inputs::write_demo(&dir.join("demo"), &files)?;
+    match demo {
+        Some(d) => {
+            let files =
+                demo::write::to_files(&d.demo, &d.annotations).map_err(|e| e.to_string())?;
+            sim_inputs::write_demo(&dir.join("demo"), &files)?;
+        }
+        // A previous run's demo (the folder was checked to hold a run's outputs, or --force)
+        // is not this run's: it goes, so that the folder holds one run.
+        None if dir.join("demo").exists() => {
+            let old = dir.join("demo");
+            std::fs::remove_dir_all(&old)
+                .map_err(|e| format!("cannot remove the earlier run's `{}`: {e}", old.display()))?;
+        }
+        None => {}
     }
     Ok(())
 }

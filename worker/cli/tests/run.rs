@@ -38,9 +38,27 @@ fn a_scripted_run_writes_files_and_a_record_that_replays() {
     std::fs::write(&script, serde_json::to_string(&fixtures).unwrap()).unwrap();
     let out = dir.join("out");
     let provider = format!("scripted:{}", script.display());
-    let o = run(&["run", "check-oil", "--provider", &provider, "--out", out.to_str().unwrap()]);
+    let o = run(&[
+        "run",
+        "check-oil",
+        "--provider",
+        &provider,
+        "--out",
+        out.to_str().unwrap(),
+        "--write-demo",
+    ]);
     let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(
+        stderr.contains("recording the expert demonstration of check-oil (seed 0)"),
+        "{stderr}"
+    );
+    // Not a terminal: the frame count's first and last lines only.
+    let counts: Vec<&str> =
+        stderr.lines().filter(|l| l.starts_with("rendering frames: ")).collect();
+    assert_eq!(counts.len(), 2, "{stderr}");
+    assert!(counts[0].starts_with("rendering frames: 1 of "), "{stderr}");
+    assert!(counts[1].ends_with(&counts[0]["rendering frames: 1".len()..]), "{stderr}");
     assert!(stderr.contains("with scripted fixtures (test data, not a model)"), "{stderr}");
     assert!(stderr.contains("correcting the syntax check (round 1)"), "{stderr}");
     assert!(stderr.contains("[CrossValidation] passed"), "{stderr}");
@@ -67,6 +85,18 @@ fn a_scripted_run_writes_files_and_a_record_that_replays() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read_to_string(again.join("run.json")).unwrap(), record);
+
+    // Without --write-demo nothing is rendered and no demo is written; the earlier run's
+    // demo goes, so the folder holds one run.
+    let o = run(&["run", "check-oil", "--provider", &provider, "--out", out.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(0), "{stderr}");
+    assert!(!stderr.contains("rendering frames"), "{stderr}");
+    assert!(
+        stderr.contains("the demo is not written to the output folder (--write-demo"),
+        "{stderr}"
+    );
+    assert!(!out.join("demo").exists() && out.join("run.json").is_file());
 }
 
 #[test]
