@@ -58,6 +58,8 @@ pub fn app(state: AppState) -> Router {
     let api = Router::new()
         .route("/v1/chat/completions", post(routes::chat_completions::chat_completions))
         .route("/v1/models", get(routes::models::models))
+        // Behind the guards: a method the API does not take is answered after them.
+        .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(limits.body_limit_bytes))
         .route_layer(from_fn_with_state(state.clone(), guard::auth_guard))
         .route_layer(from_fn_with_state(state.clone(), guard::rate_guard));
@@ -71,19 +73,29 @@ pub fn app(state: AppState) -> Router {
             HeaderName::from_static(RETRIES_HEADER),
         ])
         .max_age(Duration::from_secs(600));
+    // A method a route does not take gets the proxy's JSON error, not an empty 405.
     let mut router = Router::new()
         .route("/healthz", get(routes::models::healthz))
+        .method_not_allowed_fallback(method_not_allowed)
         .merge(api)
         .merge(shared_runs(&state));
     if state.app_files().is_some() {
         // The fallback: every API route above keeps priority.
-        router = router.fallback(get(routes::app_files::app_file));
+        router = router.fallback(get(routes::app_files::app_file).fallback(method_not_allowed));
     }
     router
         .layer(from_fn_with_state(state.clone(), body_deadline::body_deadline))
         .layer(cors)
         .layer(from_fn_with_state(state.clone(), guard::origin_guard))
         .with_state(state)
+}
+
+/// 405 with the proxy's JSON error: which method the path does not take.
+async fn method_not_allowed(method: Method, uri: axum::http::Uri) -> axum::response::Response {
+    use axum::response::IntoResponse;
+    let message = format!("`{}` does not take {method}", uri.path());
+    let body = proxy_error::error_json(&message, "invalid_request_error", "method_not_allowed");
+    (axum::http::StatusCode::METHOD_NOT_ALLOWED, axum::Json(body)).into_response()
 }
 
 /// The shared runs' routes; with sharing off (no `config.runs_db`) they all answer 404
@@ -94,15 +106,18 @@ fn shared_runs(state: &AppState) -> Router<AppState> {
         return Router::new()
             .route("/api/runs", post(runs::sharing_disabled))
             .route("/api/runs/{id}", get(runs::sharing_disabled))
-            .route("/r/{id}", get(runs::sharing_disabled_page));
+            .route("/r/{id}", get(runs::sharing_disabled_page))
+            .method_not_allowed_fallback(method_not_allowed);
     }
     let share = Router::new()
         .route("/api/runs", post(runs::share_run))
+        .method_not_allowed_fallback(method_not_allowed)
         .layer(DefaultBodyLimit::max(state.config().limits.share_body_limit_bytes))
         .route_layer(from_fn_with_state(state.clone(), guard::share_rate_guard));
     let read = Router::new()
         .route("/api/runs/{id}", get(runs::shared_run))
         .route("/r/{id}", get(runs::shared_page))
+        .method_not_allowed_fallback(method_not_allowed)
         .route_layer(from_fn_with_state(state.clone(), guard::rate_guard));
     share.merge(read)
 }
