@@ -19,6 +19,7 @@ mod status;
 mod tasks;
 mod validate;
 mod vlm;
+mod watchdog;
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -11,6 +11,7 @@ use crate::check::{io_error, sources};
 use crate::exit;
 use crate::files::read;
 use crate::output::{errln, out, outln};
+use crate::watchdog::{Limits, Phase, Watchdog};
 
 pub struct PlanArgs {
     pub domain: PathBuf,
@@ -25,6 +26,14 @@ pub struct PlanArgs {
 
 pub fn run(args: PlanArgs) -> u8 {
     let start = Instant::now();
+    // One deadline for every phase: the limit counts from the start.
+    let deadline = args.time_limit.map(|s| start + std::time::Duration::from_secs_f64(s.max(0.0)));
+    let watchdog = Watchdog::start(Limits {
+        deadline,
+        memory_bytes: Some(args.memory_limit_mib << 20),
+        json: args.json,
+        optimal: args.optimal,
+    });
     let d = match read(&args.domain) {
         Ok(f) => f,
         Err(e) => return io_error(&e),
@@ -51,8 +60,7 @@ pub fn run(args: PlanArgs) -> u8 {
         );
     }
     let parse_secs = start.elapsed().as_secs_f64();
-    // One deadline for grounding and search: the limit counts from the start.
-    let deadline = args.time_limit.map(|s| start + std::time::Duration::from_secs_f64(s.max(0.0)));
+    watchdog.enter(Phase::Grounding);
     let mut control = || match deadline {
         Some(t) if Instant::now() >= t => Some(LimitKind::Time),
         _ => None,
@@ -92,7 +100,9 @@ pub fn run(args: PlanArgs) -> u8 {
         max_memory_bytes: Some(args.memory_limit_mib << 20),
     };
     let mode = if args.optimal { Mode::Optimal } else { Mode::Satisficing };
+    watchdog.enter(Phase::Search);
     let result = planner::search::search(&task, mode, budget, &mut control);
+    watchdog.enter(Phase::Done);
     let search_secs = start.elapsed().as_secs_f64() - parse_secs - ground_secs;
     let code = match &result.outcome {
         Outcome::Plan { .. } => exit::OK,

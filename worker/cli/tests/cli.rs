@@ -285,3 +285,47 @@ fn limits_hold_while_grounding() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("more than the memory limit of 64 MiB"), "{err}");
 }
+
+/// A problem of 3,000,000 objects on one line (64 MB): reading and parsing it alone outlast
+/// a zero time limit and a 100 MiB memory limit.
+fn huge_problem(dir: &std::path::Path) -> (String, String) {
+    let domain = "(define (domain big) (:predicates (p ?x) (g ?x))\n  (:action a :parameters (?x) :precondition (p ?x) :effect (g ?x)))\n";
+    let mut problem = String::from("(define (problem big) (:domain big) (:objects");
+    for k in 0..3_000_000 {
+        problem.push_str(&format!(" o{k}"));
+    }
+    problem.push_str(") (:init");
+    for k in 0..3_000_000 {
+        problem.push_str(&format!(" (p o{k})"));
+    }
+    problem.push_str(") (:goal (g o1)))\n");
+    std::fs::create_dir_all(dir).unwrap();
+    let (d, p) = (dir.join("domain.pddl"), dir.join("problem.pddl"));
+    std::fs::write(&d, domain).unwrap();
+    std::fs::write(&p, problem).unwrap();
+    (d.display().to_string(), p.display().to_string())
+}
+
+#[test]
+fn limits_hold_while_parsing() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("huge-problem");
+    let (d, p) = huge_problem(&dir);
+    let started = std::time::Instant::now();
+    let o = run(&["plan", &d, &p, "--time-limit", "0", "--json"]);
+    let took = started.elapsed();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(code(&o), 30, "{err}");
+    assert!(took < std::time::Duration::from_secs(2), "exit after {took:?}");
+    assert!(err.contains("the Time limit was reached while parsing"), "{err}");
+    let report: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(
+        (report["status"].as_str(), report["phase"].as_str()),
+        (Some("limit"), Some("parsing"))
+    );
+    let o = run(&["plan", &d, &p, "--memory-limit", "100"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(code(&o), 31, "{err}");
+    assert!(err.contains("the Memory limit was reached while parsing"), "{err}");
+    assert!(err.contains("more than the memory limit of 100 MiB"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -14,12 +14,12 @@ impl Checker<'_> {
         self.file = FileRole::Domain;
         let d = self.domain;
         self.check_types();
-        let mut first: FxHashMap<SmolStr, Location> = FxHashMap::default();
+        let mut first: FxHashMap<SmolStr, Span> = FxHashMap::default();
         for c in &d.constants {
             self.resolve_type(c.ty.as_ref());
             self.first_or_duplicate(&mut first, "constant", &c.name);
         }
-        let mut first: FxHashMap<SmolStr, Location> = FxHashMap::default();
+        let mut first: FxHashMap<SmolStr, Span> = FxHashMap::default();
         for p in &d.predicates {
             self.first_or_duplicate(&mut first, "predicate", &p.name);
             if p.name.is("=") {
@@ -31,7 +31,7 @@ impl Checker<'_> {
             }
             self.check_declared_params(&p.params);
         }
-        let mut first: FxHashMap<SmolStr, Location> = FxHashMap::default();
+        let mut first: FxHashMap<SmolStr, Span> = FxHashMap::default();
         for f in &d.functions {
             self.first_or_duplicate(&mut first, "function", &f.name);
             self.check_declared_params(&f.params);
@@ -51,7 +51,7 @@ impl Checker<'_> {
                 self.uses(Requirement::NumericFluents, f.name.span, "a numeric function");
             }
         }
-        let mut first: FxHashMap<SmolStr, Location> = FxHashMap::default();
+        let mut first: FxHashMap<SmolStr, Span> = FxHashMap::default();
         for a in &d.actions {
             if a.name.text.is_empty() {
                 continue;
@@ -104,7 +104,7 @@ impl Checker<'_> {
 
     fn first_or_duplicate(
         &mut self,
-        first: &mut FxHashMap<SmolStr, Location>,
+        first: &mut FxHashMap<SmolStr, Span>,
         what: &str,
         name: &Name,
     ) {
@@ -113,12 +113,13 @@ impl Checker<'_> {
         }
         let key = name.key();
         match first.get(&key) {
-            Some(loc) => {
-                let loc = *loc;
+            Some(span) => {
+                let loc = self.loc(*span);
                 self.duplicate(what, name, loc);
             }
+            // Located only when a duplicate is reported (see `check_problem`).
             None => {
-                first.insert(key, self.loc(name.span));
+                first.insert(key, name.span);
             }
         }
     }

@@ -4,7 +4,8 @@ use rustc_hash::FxHashMap;
 
 use super::{Checker, Requirement, RequirementSet};
 use crate::ast::{InitEntry, NumExpr, Problem, Term};
-use crate::diagnostic::{Diagnostic, DiagnosticKind, FileRole, Location, Note};
+use crate::diagnostic::{Diagnostic, DiagnosticKind, FileRole, Note};
+use crate::span::Span;
 
 impl Checker<'_> {
     pub(crate) fn check_problem(&mut self, p: &Problem) {
@@ -30,7 +31,9 @@ impl Checker<'_> {
         self.declare_objects(p, true);
         self.file = FileRole::Problem;
         self.scope.clear();
-        let mut seen: FxHashMap<String, Location> = FxHashMap::default();
+        // Spans, located only when a duplicate is reported: locating every atom is a scan of
+        // its line each, quadratic in a problem written on one line.
+        let mut seen: FxHashMap<String, Span> = FxHashMap::default();
         for entry in &p.init {
             match entry {
                 InitEntry::Atom(a) => {
@@ -60,7 +63,7 @@ impl Checker<'_> {
                     self.check_atom(a, false);
                     let key = a.to_string().to_ascii_lowercase();
                     if let Some(first) = seen.get(&key) {
-                        let first = *first;
+                        let first = self.loc(*first);
                         let w = self.warning(
                             DiagnosticKind::Suspicious,
                             a.span,
@@ -68,7 +71,7 @@ impl Checker<'_> {
                         );
                         w.notes.push(Note { location: first, message: "first listed here".into() });
                     } else {
-                        seen.insert(key, self.loc(a.span));
+                        seen.insert(key, a.span);
                     }
                 }
                 InitEntry::Not(a, span) => {
