@@ -11,7 +11,7 @@ use crate::check::{io_error, sources};
 use crate::exit;
 use crate::files::read;
 use crate::output::{errln, out, outln};
-use crate::watchdog::{Limits, Phase, Watchdog};
+use crate::watchdog::{Limits, Phase, Watchdog, limit_exit, print_limit_report};
 
 pub struct PlanArgs {
     pub domain: PathBuf,
@@ -70,20 +70,10 @@ pub fn run(args: PlanArgs) -> u8 {
         Ok(t) => t,
         Err(planner::GroundError::Limit(kind)) => {
             if args.json {
-                // The report's shape, as a limit in the search gives it, with no task.
-                let report = serde_json::json!({
-                    "status": "limit", "reason": kind, "phase": "grounding",
-                    "plan": null, "length": null, "cost": null, "optimal": args.optimal,
-                });
-                outln!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+                print_limit_report(kind, Phase::Grounding, args.optimal);
             }
             errln!("error: the {kind:?} limit was reached while grounding (no search was started)");
-            return match kind {
-                LimitKind::Time => exit::LIMIT_TIME,
-                LimitKind::Memory => exit::LIMIT_MEMORY,
-                LimitKind::Nodes => exit::LIMIT_NODES,
-                LimitKind::Cancelled => exit::LIMIT_CANCELLED,
-            };
+            return limit_exit(kind);
         }
         Err(e) => {
             let diag = e.to_diagnostic(&d.text, &p.text);
@@ -109,10 +99,7 @@ pub fn run(args: PlanArgs) -> u8 {
         Outcome::Trivial => exit::OK,
         Outcome::Unsolvable(Unsolvable::RelaxedUnreachable { .. }) => exit::UNSOLVABLE_RELAXED,
         Outcome::Unsolvable(Unsolvable::Exhausted) => exit::UNSOLVABLE_EXHAUSTED,
-        Outcome::Limit(LimitKind::Time) => exit::LIMIT_TIME,
-        Outcome::Limit(LimitKind::Memory) => exit::LIMIT_MEMORY,
-        Outcome::Limit(LimitKind::Nodes) => exit::LIMIT_NODES,
-        Outcome::Limit(LimitKind::Cancelled) => exit::LIMIT_CANCELLED,
+        Outcome::Limit(kind) => limit_exit(*kind),
     };
     let report = PlanReport::new(&task, &result, args.optimal);
     let plan_text = report.fd_plan(task.uses_costs);

@@ -9,6 +9,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::time::{Duration, Instant};
 
+use planner::search::LimitKind;
+
 use crate::exit;
 use crate::output::{errln, outln};
 
@@ -107,7 +109,7 @@ fn watch(limits: &Limits, phase: &AtomicU8, stop: &AtomicBool) {
             return;
         }
         if limits.deadline.is_some_and(|t| Instant::now() >= t + GRACE) {
-            end(limits, now, "Time", String::new());
+            end(limits, now, LimitKind::Time, String::new());
         }
         if let (Some(limit), Some(used)) = (limits.memory_bytes, resident_bytes())
             && used > limit
@@ -117,26 +119,38 @@ fn watch(limits: &Limits, phase: &AtomicU8, stop: &AtomicBool) {
                 used >> 20,
                 limit >> 20
             );
-            end(limits, now, "Memory", detail);
+            end(limits, now, LimitKind::Memory, detail);
         }
     }
 }
 
 /// Says which limit ended the run in which phase, then ends the process with its code.
-fn end(limits: &Limits, phase: Phase, kind: &str, detail: String) -> ! {
+fn end(limits: &Limits, phase: Phase, kind: LimitKind, detail: String) -> ! {
     if limits.json {
-        let report = serde_json::json!({
-            "status": "limit", "reason": kind, "phase": phase.word(),
-            "plan": null, "length": null, "cost": null, "optimal": limits.optimal,
-        });
-        outln!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+        print_limit_report(kind, phase, limits.optimal);
     }
-    errln!("error: the {kind} limit was reached while {}{detail}", phase.word());
-    std::process::exit(i32::from(if kind == "Time" {
-        exit::LIMIT_TIME
-    } else {
-        exit::LIMIT_MEMORY
-    }))
+    errln!("error: the {kind:?} limit was reached while {}{detail}", phase.word());
+    std::process::exit(i32::from(limit_exit(kind)))
+}
+
+/// The JSON report of a run a limit ended before the search gave one: the search's report
+/// shape, with no plan.
+pub fn print_limit_report(kind: LimitKind, phase: Phase, optimal: bool) {
+    let report = serde_json::json!({
+        "status": "limit", "reason": kind, "phase": phase.word(),
+        "plan": null, "length": null, "cost": null, "optimal": optimal,
+    });
+    outln!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+}
+
+/// The exit code of a limit.
+pub fn limit_exit(kind: LimitKind) -> u8 {
+    match kind {
+        LimitKind::Time => exit::LIMIT_TIME,
+        LimitKind::Memory => exit::LIMIT_MEMORY,
+        LimitKind::Nodes => exit::LIMIT_NODES,
+        LimitKind::Cancelled => exit::LIMIT_CANCELLED,
+    }
 }
 
 /// The process's resident memory (Linux: `VmRSS` in `/proc/self/status`); `None` elsewhere.

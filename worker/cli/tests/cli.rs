@@ -253,6 +253,15 @@ fn bytes_that_are_not_utf8_and_control_characters_are_errors_at_their_place() {
     assert_eq!(code(&o), 0, "{}", stdout(&o));
 }
 
+/// Writes `domain.pddl` and `problem.pddl` into `dir`; their paths.
+fn write_task(dir: &std::path::Path, domain: &str, problem: &str) -> (String, String) {
+    std::fs::create_dir_all(dir).unwrap();
+    let (d, p) = (dir.join("domain.pddl"), dir.join("problem.pddl"));
+    std::fs::write(&d, domain).unwrap();
+    std::fs::write(&p, problem).unwrap();
+    (d.display().to_string(), p.display().to_string())
+}
+
 /// A three-parameter action over 3,000 objects: 2.7e10 bindings reach, far beyond memory.
 fn exploding_task(dir: &std::path::Path) -> (String, String) {
     let domain = "(define (domain boom) (:predicates (p ?x) (q ?x ?y ?z))\n  (:action a :parameters (?x ?y ?z) :precondition (and (p ?x) (p ?y) (p ?z)) :effect (q ?x ?y ?z)))\n";
@@ -263,11 +272,7 @@ fn exploding_task(dir: &std::path::Path) -> (String, String) {
         objects.join(" "),
         init.join(" ")
     );
-    std::fs::create_dir_all(dir).unwrap();
-    let (d, p) = (dir.join("domain.pddl"), dir.join("problem.pddl"));
-    std::fs::write(&d, domain).unwrap();
-    std::fs::write(&p, problem).unwrap();
-    (d.display().to_string(), p.display().to_string())
+    write_task(dir, domain, &problem)
 }
 
 #[test]
@@ -299,11 +304,7 @@ fn huge_problem(dir: &std::path::Path) -> (String, String) {
         problem.push_str(&format!(" (p o{k})"));
     }
     problem.push_str(") (:goal (g o1)))\n");
-    std::fs::create_dir_all(dir).unwrap();
-    let (d, p) = (dir.join("domain.pddl"), dir.join("problem.pddl"));
-    std::fs::write(&d, domain).unwrap();
-    std::fs::write(&p, problem).unwrap();
-    (d.display().to_string(), p.display().to_string())
+    write_task(dir, domain, &problem)
 }
 
 #[test]
