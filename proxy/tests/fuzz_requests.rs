@@ -22,7 +22,8 @@ fn cases() -> u64 {
     std::env::var("PDDL_ART_FUZZ_CASES").ok().and_then(|n| n.parse().ok()).unwrap_or(CASES)
 }
 
-/// SplitMix64 (the project's generator; the proxy does not link the scene crate).
+/// SplitMix64, as `scene::SplitMix64` computes it but seeded by its raw state: the kept seeds
+/// name cases of this sequence (the proxy does not link the scene crate).
 struct Rng(u64);
 
 impl Rng {
