@@ -22,20 +22,16 @@ fn cases() -> u64 {
     std::env::var("PDDL_ART_FUZZ_CASES").ok().and_then(|n| n.parse().ok()).unwrap_or(CASES)
 }
 
-/// SplitMix64, as `scene::SplitMix64` computes it but seeded by its raw state: the kept seeds
-/// name cases of this sequence (the proxy does not link the scene crate).
-struct Rng(u64);
+/// The project's SplitMix64, seeded by its raw state (`from_state`: the kept seeds name
+/// cases of that sequence), with the two draws the fuzz makes.
+struct Rng(scene::SplitMix64);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+    fn new(seed: u64) -> Rng {
+        Rng(scene::SplitMix64::from_state(seed))
     }
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
+        (self.0.next_u64() % n as u64) as usize
     }
     fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
         &items[self.below(items.len())]
@@ -129,7 +125,7 @@ async fn damaged_requests_get_readable_refusals_never_a_500_or_a_panic() {
     let bodies = bodies();
     let (mut faults, mut refused, mut answered) = (Vec::new(), 0, 0);
     for seed in KEPT_SEEDS.iter().copied().chain(0..cases()) {
-        let mut rng = Rng(seed);
+        let mut rng = Rng::new(seed);
         let (path, body) = rng.pick(&bodies);
         let mut bytes = body.clone().into_bytes();
         for _ in 0..1 + rng.below(3) {
