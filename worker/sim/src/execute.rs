@@ -102,10 +102,9 @@ pub fn execute_with(
 /// steps (a browser's worker reads its messages); [`execute_with`] runs it to the end. The
 /// trajectory is the same however the steps are driven.
 pub struct Executor<'a> {
-    runner: Runner<'a>,
+    stepper: Stepper<'a>,
     plan: &'a [Step],
     filter: &'a mut dyn MotionFilter,
-    steps: Vec<StepRecord>,
     failure: Option<Failure>,
 }
 
@@ -117,41 +116,114 @@ impl<'a> Executor<'a> {
         plan: &'a [Step],
         filter: &'a mut dyn MotionFilter,
     ) -> Executor<'a> {
-        let mut runner = Runner::new(world, Limits::default());
-        runner.settle(0.2);
-        Executor { runner, plan, filter, steps: Vec::new(), failure: None }
+        Executor { stepper: Stepper::new(world), plan, filter, failure: None }
     }
 
     /// Runs the next step; whether steps remain (false once the plan is done or a step
     /// could not be executed).
     pub fn step(&mut self) -> Result<bool, WorldError> {
-        let k = self.steps.len();
+        let k = self.stepper.steps.len();
         let Some(step) = self.plan.get(k).filter(|_| self.failure.is_none()) else {
             return Ok(false);
         };
-        let start = self.runner.samples.len() - 1;
-        let motions = match refine(self.runner.world, step) {
-            Ok(m) => m,
-            Err(reason) => {
-                self.failure = Some(Failure { step: k + 1, action: step.to_string(), reason });
-                return Ok(false);
-            }
-        };
-        self.runner.limits = self.filter.limits(k);
-        let start_tcp = self.runner.world.tcp;
-        for m in self.filter.filter(k, step, start_tcp, motions) {
-            self.runner.run(&m)?;
+        if let Err(reason) = self.stepper.run(step, &mut *self.filter)? {
+            self.failure = Some(Failure { step: k + 1, action: step.to_string(), reason });
+            return Ok(false);
         }
-        self.runner.settle(0.1);
-        let end = self.runner.samples.len() - 1;
-        self.steps.push(StepRecord { step: step.to_string(), start, end });
-        Ok(self.steps.len() < self.plan.len())
+        Ok(self.stepper.steps.len() < self.plan.len())
     }
 
     /// Ends the execution (the world settles) and returns it, with the steps run so far.
-    pub fn finish(mut self) -> Execution {
-        self.runner.settle(0.5);
-        let samples = std::mem::take(&mut self.runner.samples);
-        Execution { samples, steps: self.steps, failure: self.failure }
+    pub fn finish(self) -> Execution {
+        let (samples, steps) = self.stepper.finish();
+        Execution { samples, steps, failure: self.failure }
     }
 }
+
+/// Steps chosen one at a time, each refined in the state the previous ones left: what
+/// [`Executor`] runs a plan with, and what a caller that decides the next step by looking
+/// at the world uses directly ([`Stepper::preview`] shows a step's tool path first, without
+/// running it).
+pub struct Stepper<'a> {
+    runner: Runner<'a>,
+    steps: Vec<StepRecord>,
+}
+
+impl<'a> Stepper<'a> {
+    /// Starts in `world`, which settles first.
+    pub fn new(world: &'a mut World) -> Stepper<'a> {
+        let mut runner = Runner::new(world, Limits::default());
+        runner.settle(0.2);
+        Stepper { runner, steps: Vec::new() }
+    }
+
+    /// Goes on in `world` from its current state (no settling first), as in a
+    /// [`World::fork`] of another stepper's world.
+    pub fn resume(world: &'a mut World) -> Stepper<'a> {
+        Stepper { runner: Runner::new(world, Limits::default()), steps: Vec::new() }
+    }
+
+    /// The world in its current state.
+    pub fn world(&self) -> &World {
+        self.runner.world
+    }
+
+    /// The samples recorded so far, from the initial state.
+    pub fn samples(&self) -> &[Sample] {
+        &self.runner.samples
+    }
+
+    /// The steps run so far, with their sample ranges.
+    pub fn steps(&self) -> &[StepRecord] {
+        &self.steps
+    }
+
+    /// The tool path (pose, opening; one per sample, from the current one) that running
+    /// `step` now with Λ's motions at the default speeds would record, or why Λ refuses it;
+    /// the world does not change.
+    pub fn preview(&self, step: &Step) -> Result<Vec<(Pose, f32)>, Refusal> {
+        let motions = refine(self.runner.world, step)?;
+        let w = &self.runner.world;
+        Ok(crate::motion::preview_from(
+            w.tcp,
+            w.opening,
+            &motions,
+            &Limits::default(),
+            STEP_SETTLE_S,
+            self.runner.phase(),
+        ))
+    }
+
+    /// Runs `step` (its motions and speeds through `filter`), or says why Λ refuses it now
+    /// (nothing is run then).
+    pub fn run(
+        &mut self,
+        step: &Step,
+        filter: &mut dyn MotionFilter,
+    ) -> Result<Result<(), Refusal>, WorldError> {
+        let k = self.steps.len();
+        let start = self.runner.samples.len() - 1;
+        let motions = match refine(self.runner.world, step) {
+            Ok(m) => m,
+            Err(reason) => return Ok(Err(reason)),
+        };
+        self.runner.limits = filter.limits(k);
+        let start_tcp = self.runner.world.tcp;
+        for m in filter.filter(k, step, start_tcp, motions) {
+            self.runner.run(&m)?;
+        }
+        self.runner.settle(STEP_SETTLE_S);
+        let end = self.runner.samples.len() - 1;
+        self.steps.push(StepRecord { step: step.to_string(), start, end });
+        Ok(Ok(()))
+    }
+
+    /// Ends (the world settles): the samples and the steps run.
+    pub fn finish(mut self) -> (Vec<Sample>, Vec<StepRecord>) {
+        self.runner.settle(0.5);
+        (std::mem::take(&mut self.runner.samples), self.steps)
+    }
+}
+
+/// How long the world settles after each step, seconds.
+const STEP_SETTLE_S: f32 = 0.1;

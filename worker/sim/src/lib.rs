@@ -18,7 +18,9 @@ pub mod sample;
 pub mod scenario;
 pub mod world;
 
-pub use execute::{Execution, Executor, Failure, MotionFilter, StepRecord, execute, execute_with};
+pub use execute::{
+    Execution, Executor, Failure, MotionFilter, StepRecord, Stepper, execute, execute_with,
+};
 /// The rigid-motion types (rapier's glam math) the simulator's API uses.
 pub use rapier3d::math;
 pub use refine::{Refusal, Step};

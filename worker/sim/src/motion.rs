@@ -90,6 +90,11 @@ impl<'w> Runner<'w> {
         Runner { world, samples: vec![first], limits, phase: 0 }
     }
 
+    /// Physics steps taken since the last recorded sample.
+    pub(crate) fn phase(&self) -> u32 {
+        self.phase
+    }
+
     fn tick(&mut self) {
         self.world.step();
         self.phase += 1;
@@ -100,71 +105,31 @@ impl<'w> Runner<'w> {
     }
 
     fn steps_for(&self, secs: f32) -> u32 {
-        ((secs * STEPS_PER_SEC as f32).ceil() as u32).max(1)
+        steps_for(secs)
     }
 
     /// Runs one motion.
     pub fn run(&mut self, m: &Motion) -> Result<(), WorldError> {
+        if let Some(ticks) = commanded(m, self.world.tcp, self.world.opening, &self.limits) {
+            for (tcp, opening) in ticks.per_step {
+                self.world.tcp = tcp;
+                self.world.opening = opening;
+                self.tick();
+            }
+            self.world.tcp = ticks.end_tcp;
+            return Ok(());
+        }
         match *m {
-            Motion::To(target) => {
-                let start = self.world.tcp;
-                let dist = (target.translation - start.translation).length();
-                let angle = angle_between(start.rotation, target.rotation);
-                let secs =
-                    (dist / self.limits.speed_m_per_s).max(angle / self.limits.angular_rad_per_s);
-                if secs <= 1e-4 {
-                    self.world.tcp = target;
-                    return Ok(());
-                }
-                let n = self.steps_for(secs);
-                for k in 1..=n {
-                    self.world.tcp = interpolate(&start, &target, ease(k as f32 / n as f32));
-                    self.tick();
-                }
-                self.world.tcp = target;
-            }
-            Motion::Gripper(to) => {
-                let from = self.world.opening;
-                let n = self.steps_for((to - from).abs() / self.limits.gripper_per_s);
-                for k in 1..=n {
-                    self.world.opening = from + (to - from) * (k as f32 / n as f32);
-                    self.tick();
-                }
-            }
             Motion::Attach(g) => self.world.attach(g),
             Motion::Detach => self.world.detach(),
             Motion::Mount(o, p) => self.world.mount(o, p)?,
             Motion::Unmount(o) => self.world.unmount(o),
-            Motion::Screw { point, axis, angle_rad, travel_m } => {
-                let start = self.world.tcp;
-                let secs = (angle_rad.abs() / self.limits.angular_rad_per_s)
-                    .max(travel_m.abs() / self.limits.speed_m_per_s);
-                let n = self.steps_for(secs);
-                for k in 1..=n {
-                    let t = k as f32 / n as f32;
-                    let turned = rotated_about(&start, point, axis, angle_rad * t);
-                    self.world.tcp = Pose::from_parts(
-                        turned.translation + axis * (travel_m * t),
-                        turned.rotation,
-                    );
-                    self.tick();
-                }
-            }
-            Motion::Arc { point, axis, angle_rad } => {
-                let start = self.world.tcp;
-                let n = self.steps_for(angle_rad.abs() / (0.6 * self.limits.angular_rad_per_s));
-                for k in 1..=n {
-                    self.world.tcp =
-                        rotated_about(&start, point, axis, angle_rad * ease(k as f32 / n as f32));
-                    self.tick();
-                }
-            }
             Motion::Pour(c) => self.world.pouring = c,
-            Motion::Wait(secs) => {
-                for _ in 0..self.steps_for(secs) {
-                    self.tick();
-                }
-            }
+            Motion::To(_)
+            | Motion::Gripper(_)
+            | Motion::Screw { .. }
+            | Motion::Arc { .. }
+            | Motion::Wait(_) => {}
         }
         Ok(())
     }
@@ -175,6 +140,126 @@ impl<'w> Runner<'w> {
             self.tick();
         }
     }
+}
+
+/// How many physics steps `secs` take (at least one).
+fn steps_for(secs: f32) -> u32 {
+    ((secs * STEPS_PER_SEC as f32).ceil() as u32).max(1)
+}
+
+/// What a motion commands the kinematic gripper to do: its tool pose and opening at every
+/// physics step, and the pose it ends at.
+struct Commanded {
+    per_step: Vec<(Pose, f32)>,
+    end_tcp: Pose,
+}
+
+/// The kinematic part of motion `m` from tool pose `tcp` and `opening` under `limits`
+/// (`None` for motions that command nothing of the gripper's pose or opening: attaching,
+/// mounting, pouring). The runner and [`preview`] both follow it, so a preview is the
+/// executed tool path exactly.
+fn commanded(m: &Motion, tcp: Pose, opening: f32, limits: &Limits) -> Option<Commanded> {
+    let mut per_step = Vec::new();
+    let end_tcp = match *m {
+        Motion::To(target) => {
+            let dist = (target.translation - tcp.translation).length();
+            let angle = angle_between(tcp.rotation, target.rotation);
+            let secs = (dist / limits.speed_m_per_s).max(angle / limits.angular_rad_per_s);
+            if secs > 1e-4 {
+                let n = steps_for(secs);
+                per_step.extend(
+                    (1..=n)
+                        .map(|k| (interpolate(&tcp, &target, ease(k as f32 / n as f32)), opening)),
+                );
+            }
+            target
+        }
+        Motion::Gripper(to) => {
+            let n = steps_for((to - opening).abs() / limits.gripper_per_s);
+            per_step
+                .extend((1..=n).map(|k| (tcp, opening + (to - opening) * (k as f32 / n as f32))));
+            tcp
+        }
+        Motion::Screw { point, axis, angle_rad, travel_m } => {
+            let secs = (angle_rad.abs() / limits.angular_rad_per_s)
+                .max(travel_m.abs() / limits.speed_m_per_s);
+            let n = steps_for(secs);
+            per_step.extend((1..=n).map(|k| {
+                let t = k as f32 / n as f32;
+                let turned = rotated_about(&tcp, point, axis, angle_rad * t);
+                (
+                    Pose::from_parts(turned.translation + axis * (travel_m * t), turned.rotation),
+                    opening,
+                )
+            }));
+            per_step.last().map_or(tcp, |(p, _)| *p)
+        }
+        Motion::Arc { point, axis, angle_rad } => {
+            let n = steps_for(angle_rad.abs() / (0.6 * limits.angular_rad_per_s));
+            per_step.extend((1..=n).map(|k| {
+                (rotated_about(&tcp, point, axis, angle_rad * ease(k as f32 / n as f32)), opening)
+            }));
+            per_step.last().map_or(tcp, |(p, _)| *p)
+        }
+        Motion::Wait(secs) => {
+            per_step.extend((0..steps_for(secs)).map(|_| (tcp, opening)));
+            tcp
+        }
+        Motion::Attach(_)
+        | Motion::Detach
+        | Motion::Mount(..)
+        | Motion::Unmount(_)
+        | Motion::Pour(_) => return None,
+    };
+    Some(Commanded { per_step, end_tcp })
+}
+
+/// The tool path that running `motions` from tool pose `tcp` and gripper `opening` records,
+/// then settling for `settle_s`, without the physics: one `(tool pose, opening)` per sample
+/// (every [`STEPS_PER_SAMPLE`] physics steps), starting with the current one. The gripper is
+/// kinematic, so this is the path an execution of the same motions records from a sample
+/// boundary, bit for bit; what the physics does to the objects is not in it.
+pub fn preview(
+    tcp: Pose,
+    opening: f32,
+    motions: &[Motion],
+    limits: &Limits,
+    settle_s: f32,
+) -> Vec<(Pose, f32)> {
+    preview_from(tcp, opening, motions, limits, settle_s, 0)
+}
+
+/// [`preview`] from `phase` physics steps into a sample period (where a runner is).
+pub(crate) fn preview_from(
+    tcp: Pose,
+    opening: f32,
+    motions: &[Motion],
+    limits: &Limits,
+    settle_s: f32,
+    phase: u32,
+) -> Vec<(Pose, f32)> {
+    let mut out = vec![(tcp, opening)];
+    let (mut tcp, mut opening, mut phase) = (tcp, opening, phase);
+    let mut tick = |pose: Pose, g: f32, out: &mut Vec<(Pose, f32)>| {
+        phase += 1;
+        if phase == STEPS_PER_SAMPLE {
+            phase = 0;
+            out.push((pose, g));
+        }
+    };
+    for m in motions {
+        if let Some(c) = commanded(m, tcp, opening, limits) {
+            for (p, g) in c.per_step {
+                tick(p, g, &mut out);
+                opening = g;
+            }
+            tcp = c.end_tcp;
+        }
+    }
+    for _ in 0..steps_for(settle_s) {
+        tick(tcp, opening, &mut out);
+    }
+    out
 }
 
 /// The rotation part of a pose as a pose.

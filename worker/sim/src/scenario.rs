@@ -8,6 +8,7 @@ use scene::{SceneError, SceneSpec};
 use serde::{Deserialize, Serialize};
 
 use crate::execute::{Execution, execute};
+use crate::geometry::ToPose;
 use crate::refine::Step;
 use crate::world::{World, WorldError};
 
@@ -133,6 +134,12 @@ pub fn builtin_scenario(id: &str) -> Result<Scenario, ScenarioError> {
         })
 }
 
+/// How far [`Scenario::perturbed`] moves a free object at most, metres (each ground axis).
+pub const PERTURB_M: f32 = 0.025;
+
+/// How far [`Scenario::perturbed`] turns a free object at most, radians.
+pub const PERTURB_YAW_RAD: f32 = 0.15;
+
 impl Scenario {
     /// The scenario `spec` in its built-in scene, checked (its objects are in the scene).
     pub fn new(spec: ScenarioSpec) -> Result<Scenario, ScenarioError> {
@@ -146,6 +153,30 @@ impl Scenario {
     pub fn execute(&self, plan: &[Step]) -> Result<Execution, WorldError> {
         let mut world = World::new(&self.scene)?;
         execute(&mut world, plan)
+    }
+
+    /// The scenario with the placements of its free objects (those not mounted) changed,
+    /// reproducibly by `seed`: each moves by up to [`PERTURB_M`] along the ground and turns by
+    /// up to [`PERTURB_YAW_RAD`] about the vertical. A demonstration recorded in it shows a
+    /// scene that differs from the built-in one.
+    pub fn perturbed(&self, seed: u64) -> Scenario {
+        let mut scene = self.scene.clone();
+        for (k, o) in scene.objects.iter_mut().enumerate() {
+            if o.mounted_on.is_some() {
+                continue;
+            }
+            let mut rng = scene::SplitMix64::new(scene::rng::mix(seed ^ ((k as u64) << 32)));
+            let pose = o.pose.to_pose();
+            let (dx, dy) = (rng.signed_f32() * PERTURB_M, rng.signed_f32() * PERTURB_M);
+            let yaw = rng.signed_f32() * PERTURB_YAW_RAD;
+            let turn = crate::math::Rotation::from_rotation_z(yaw);
+            let moved = crate::math::Pose::from_parts(
+                pose.translation + crate::math::Vector::new(dx, dy, 0.0),
+                turn * pose.rotation,
+            );
+            o.pose = crate::geometry::spec_of(&moved);
+        }
+        Scenario { spec: self.spec.clone(), scene }
     }
 
     /// Whether `action` is in the action library.

@@ -248,6 +248,46 @@ impl World {
         })
     }
 
+    /// An independent copy of the world in its current state, to try steps in without
+    /// changing this one. The copy's solver starts with fresh scratch buffers (contacts and
+    /// their warm-start impulses are copied), so it runs deterministically but not
+    /// necessarily bit for bit like the original would.
+    pub fn fork(&self) -> World {
+        let p = &self.phys;
+        let phys = PhysicsWorld {
+            gravity: p.gravity,
+            integration_parameters: p.integration_parameters,
+            islands: p.islands.clone(),
+            broad_phase: p.broad_phase.clone(),
+            narrow_phase: p.narrow_phase.clone(),
+            bodies: p.bodies.clone(),
+            colliders: p.colliders.clone(),
+            impulse_joints: p.impulse_joints.clone(),
+            multibody_joints: p.multibody_joints.clone(),
+            soft_bodies: p.soft_bodies.clone(),
+            ccd_solver: p.ccd_solver.clone(),
+            ..PhysicsWorld::default()
+        };
+        World {
+            scene: self.scene.clone(),
+            phys,
+            fixture_bodies: self.fixture_bodies.clone(),
+            object_bodies: self.object_bodies.clone(),
+            doors: self.doors.clone(),
+            gripper: self.gripper,
+            tcp: self.tcp,
+            opening: self.opening,
+            grip: self.grip,
+            mounts: self.mounts.clone(),
+            engine_oil_l: self.engine_oil_l,
+            container_oil_l: self.container_oil_l.clone(),
+            pouring: self.pouring,
+            flow: self.flow,
+            spilled_oil_l: self.spilled_oil_l,
+            steps: self.steps,
+        }
+    }
+
     /// The scene this world was built from.
     pub fn scene(&self) -> &SceneSpec {
         &self.scene
