@@ -270,7 +270,8 @@ fn moved(from: Option<&PoseRecord>, to: Option<&PoseRecord>) -> bool {
     }
 }
 
-fn demo_sample(p: &TrajectoryPoint) -> Sample {
+/// A trajectory point's end-effector pose and gripper opening, as DTW compares them.
+pub fn demo_sample(p: &TrajectoryPoint) -> Sample {
     let pose = p.ee.to_pose();
     Sample {
         position_m: pose.translation_m,

@@ -28,4 +28,4 @@ pub use format::{Demo, Frame, Meta, PoseRecord, TrajectoryPoint};
 pub use keyframes::{Keyframe, Reason, keyframes};
 pub use read::{Defect, DemoError, read_demo};
 pub use sample::trajectory_point;
-pub use scene_info::door_names;
+pub use scene_info::{door_names, scene_as_demonstrated};

@@ -26,6 +26,7 @@ mod learner;
 mod memory;
 mod predicate;
 mod printer;
+pub mod recognize;
 mod relaxed;
 mod replay;
 mod schema;
@@ -44,6 +45,7 @@ pub use entity::MAX_OBJECTS;
 pub use error::InduceError;
 pub use induced::{Induced, LearnedAction, MemoryNote, ObjectInfo, SegmentUse};
 pub use predicate::Predicate;
+pub use recognize::{Recognition, RecognizeError, Recognized, Recognizer, recognize};
 pub use state::{Atom, State, states};
 
 use crate::fact::Fact;
