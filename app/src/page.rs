@@ -29,8 +29,11 @@ const RECORDING_FPS: f64 = 5.0;
 /// How long a cancelled run may take to stop before its worker is restarted.
 const CANCEL_GRACE: Duration = Duration::from_millis(500);
 
-const PROVIDERS: [(&str, &str); 2] =
-    [("builtin", "Offline (built-in)"), ("builtin-mistakes", "Simulated mistakes (offline)")];
+const PROVIDERS: [(&str, &str); 3] = [
+    ("builtin", "Offline (built-in)"),
+    ("oracle", "Oracle (reads the annotations)"),
+    ("builtin-mistakes", "Simulated mistakes (offline)"),
+];
 const METHODS: [(&str, &str); 4] = [
     ("pddl-art", "PDDL-ART (both stages)"),
     ("stage1", "Stage 1 only"),
@@ -1002,9 +1005,16 @@ fn provider_note(state: State) -> String {
             text.push(' ');
             text.push_str(note);
         }
+        let provider = state.provider.get();
+        if provider == "oracle" || provider == "builtin-mistakes" {
+            text = format!("{} {text}", ORACLE_NOTE);
+        }
         text
     })
 }
+
+/// What the page says of a provider that reads the annotations.
+const ORACLE_NOTE: &str = "This provider reads the demo's annotated steps (grading data no method sees): an upper bound, not a method to compare.";
 
 fn select_options(
     choices: &'static [(&'static str, &'static str)],

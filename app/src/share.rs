@@ -29,7 +29,7 @@ pub struct Inputs {
 }
 
 /// Providers whose runs replay exactly from their inputs.
-pub const OFFLINE_PROVIDERS: [&str; 2] = ["builtin", "builtin-mistakes"];
+pub const OFFLINE_PROVIDERS: [&str; 3] = ["builtin", "oracle", "builtin-mistakes"];
 
 fn encode(text: &str) -> String {
     let mut out = String::with_capacity(text.len());

@@ -78,6 +78,10 @@ pub struct BenchArgs {
     /// With --tasks: trials run at a time.
     #[arg(long, value_name = "J", default_value_t = 2)]
     jobs: usize,
+    /// With --tasks: record each trial's demonstration, and judge its plans, in the task's
+    /// scene with the free objects placed elsewhere (seeded by the trial number).
+    #[arg(long)]
+    perturbed: bool,
     /// With --tasks: correction rounds per check.
     #[arg(long, value_name = "N", default_value_t = 1)]
     rounds: usize,
@@ -94,6 +98,7 @@ pub fn run(args: BenchArgs) -> u8 {
             out: args.out.clone(),
             jobs: args.jobs,
             rounds: args.rounds,
+            perturbed: args.perturbed,
         });
     }
     if let Some(folder) = &args.parse {

@@ -46,6 +46,11 @@ enum DemoCommand {
         /// jitter, sensor noise) or `exact` (Λ's own motions).
         #[arg(long, value_name = "NAME", default_value = "human")]
         style: String,
+        /// Place the scene's free objects (those not mounted) elsewhere first, reproducibly
+        /// by N: each moves up to 2.5 cm and turns up to 0.15 rad. The demo shows the scene
+        /// it was recorded in, and runs on it execute there.
+        #[arg(long, value_name = "N")]
+        perturb: Option<u64>,
     },
     /// Validate a demo folder or zip and summarise it; every defect is printed with its file
     /// and JSON path.
@@ -62,18 +67,27 @@ enum DemoCommand {
 /// Runs `pddl-art demo ...`.
 pub fn run(args: DemoArgs) -> u8 {
     match args.command {
-        DemoCommand::Record { task, seed, out, fps, style, force } => {
-            record(&task, seed, (&out, force), fps, &style)
+        DemoCommand::Record { task, seed, out, fps, style, force, perturb } => {
+            record(&task, (seed, perturb), (&out, force), fps, &style)
         }
         DemoCommand::Check { path, json } => check(&path, json),
     }
 }
 
-fn record(task_id: &str, seed: u64, (out, force): (&Path, bool), fps: f64, style_name: &str) -> u8 {
-    let task = match sim_inputs::task(task_id) {
+fn record(
+    task_id: &str,
+    (seed, perturb): (u64, Option<u64>),
+    (out, force): (&Path, bool),
+    fps: f64,
+    style_name: &str,
+) -> u8 {
+    let mut task = match sim_inputs::task(task_id) {
         Ok(t) => t,
         Err(code) => return code,
     };
+    if let Some(p) = perturb {
+        task.scenario = task.scenario.perturbed(p);
+    }
     if let Err(e) = crate::output_dir::check_demo_out(out, force) {
         errln!("error: {e}");
         return exit::INPUT_IO;
@@ -93,7 +107,13 @@ fn record(task_id: &str, seed: u64, (out, force): (&Path, bool), fps: f64, style
         errln!("error: {e}");
         return exit::INPUT_IO;
     }
-    outln!("recorded `{}` (seed {seed}, style {style_name}) to {}", task.id(), out.display());
+    let placed =
+        perturb.map(|p| format!(", objects placed by perturbation {p}")).unwrap_or_default();
+    outln!(
+        "recorded `{}` (seed {seed}, style {style_name}{placed}) to {}",
+        task.id(),
+        out.display()
+    );
     summary(&file);
     exit::OK
 }

@@ -33,6 +33,8 @@ pub struct EvalArgs {
     pub jobs: usize,
     /// Correction rounds per check.
     pub rounds: usize,
+    /// Whether each trial's scene has its free objects placed elsewhere (seed = trial).
+    pub perturbed: bool,
 }
 
 #[derive(serde::Serialize)]
@@ -147,10 +149,11 @@ pub fn run(args: &EvalArgs) -> u8 {
         Ok(methods) => methods,
         Err(code) => return code,
     };
-    if let Err(code) = crate::edge::provider_inputs(&args.provider, args.base_url.as_deref()) {
-        return code;
-    }
-    let render = !args.provider.starts_with("builtin") && !args.provider.starts_with("scripted:");
+    let spec = match crate::edge::provider_inputs(&args.provider, args.base_url.as_deref()) {
+        Ok((spec, _)) => spec,
+        Err(code) => return code,
+    };
+    let render = !spec.is_builtin() && !matches!(spec, engine::ProviderSpec::Scripted { .. });
     let jobs: Vec<(usize, usize)> =
         (0..tasks.len()).flat_map(|t| (0..args.trials).map(move |k| (t, k))).collect();
     let total = jobs.len() * methods.len();
@@ -158,6 +161,7 @@ pub fn run(args: &EvalArgs) -> u8 {
     let rows: Mutex<Vec<TrialRow>> = Mutex::new(Vec::new());
     let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let done = Mutex::new(0usize);
+    let label: Mutex<Option<String>> = Mutex::new(None);
     let start = Instant::now();
     std::thread::scope(|s| {
         for _ in 0..args.jobs.max(1) {
@@ -170,7 +174,16 @@ pub fn run(args: &EvalArgs) -> u8 {
                 loop {
                     let next = queue.lock().ok().and_then(|mut q| q.next());
                     let Some((t, k)) = next else { break };
-                    let task = &tasks[t];
+                    let perturbed;
+                    let task = if args.perturbed {
+                        perturbed = grading::Task {
+                            scenario: tasks[t].scenario.perturbed(k as u64),
+                            grading: tasks[t].grading.clone(),
+                        };
+                        &perturbed
+                    } else {
+                        &tasks[t]
+                    };
                     let file = match demo_for(task, k as u64, render) {
                         Ok(d) => d,
                         Err(e) => {
@@ -193,6 +206,9 @@ pub fn run(args: &EvalArgs) -> u8 {
                         break;
                     };
                     let provider = prepared.build(&file.annotations);
+                    if let Ok(mut l) = label.lock() {
+                        l.get_or_insert_with(|| provider.label());
+                    }
                     let input = Input::new(&file.demo, Some(&task.scenario));
                     // Demo frames; no execution frames (the bench renders none yet).
                     let frames = engine::Frames { demo: &file.demo, scene: None, renderer: None };
@@ -240,7 +256,9 @@ pub fn run(args: &EvalArgs) -> u8 {
             b.trial,
         ))
     });
-    let table = markdown(&tasks, &methods, &rows, args, elapsed);
+    let label = label.into_inner().ok().flatten().unwrap_or_default();
+    let table =
+        markdown(&tasks, &methods, &rows, args, (&label, spec.reads_annotations()), elapsed);
     outln!("{table}");
     if let Some(dir) = &args.out {
         if let Err(e) = write_results(dir, &table, &rows) {
@@ -267,6 +285,7 @@ fn markdown(
     methods: &[EvalMethod],
     rows: &[TrialRow],
     args: &EvalArgs,
+    (label, reads_annotations): (&str, bool),
     elapsed: f64,
 ) -> String {
     let mut scores: BTreeMap<(usize, usize), Score> = BTreeMap::new();
@@ -297,6 +316,13 @@ fn markdown(
         args.rounds,
         elapsed
     );
+    out.push_str(&format!("Provider: {label}.\n\n"));
+    if args.perturbed {
+        out.push_str("Scenes perturbed: in trial k the free objects are placed elsewhere, seeded by k (`sim::Scenario::perturbed`).\n\n");
+    }
+    if reads_annotations {
+        out.push_str("**Not a method:** this provider reads the demonstrations' annotated action segments (grading data no method sees). Its rows are an upper bound and a regression test, not a result to compare.\n\n");
+    }
     out.push_str("| task | method | F % | T % | C % |\n|---|---|---|---|---|\n");
     for (t, task) in tasks.iter().enumerate() {
         for (m, method) in methods.iter().enumerate() {

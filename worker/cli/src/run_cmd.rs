@@ -21,9 +21,11 @@ use crate::status::Status;
 pub struct RunArgs {
     /// A built-in task id (a demo is recorded with --seed), or a demo folder or zip.
     source: String,
-    /// Who answers: `builtin` (offline, from the demo's data), `builtin-mistakes` (the same,
-    /// with seeded VLM-typical mistakes in its drafts that it repairs only from the
-    /// pipeline's feedback; seeded by --seed), `replay:RUN.json` (the
+    /// Who answers: `builtin` (offline, from the demo's data: it finds the demonstrated
+    /// steps itself with the action library), `oracle` (offline, reads the demo's annotated
+    /// steps, grading data: an upper bound, labelled so), `builtin-mistakes` (the oracle
+    /// with seeded VLM-typical mistakes in its drafts that it repairs from the pipeline's
+    /// feedback; seeded by --seed), `replay:RUN.json` (the
     /// replies of a recorded run), or a model through the proxy, e.g. `openai/gpt-4o`,
     /// `anthropic/claude-sonnet-4-5` (with --base-url: any OpenAI-compatible server).
     #[arg(long, value_name = "P", default_value = "builtin")]

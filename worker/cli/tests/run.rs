@@ -159,6 +159,37 @@ fn the_offline_bench_prints_table_ii() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
     assert_eq!(json.as_array().unwrap().len(), 6);
+    assert!(stdout.contains("Provider: builtin (offline, no model: finds the demonstrated steps"));
+    // Perturbed scenes, and the oracle, labelled as not a method.
+    let o = run(&[
+        "bench",
+        "--tasks",
+        "oil-cap",
+        "--methods",
+        "vlm-plan-cot,pddl-art",
+        "--trials",
+        "1",
+        "--perturbed",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("Scenes perturbed: in trial k"), "{stdout}");
+    assert!(stdout.contains("| oil-cap | pddl-art | 100 | 0 | 100 |"), "{stdout}");
+    assert!(stdout.contains("| oil-cap | vlm-plan-cot | n/a | n/a | n/a |"), "{stdout}");
+    let o = run(&[
+        "bench",
+        "--tasks",
+        "oil-cap",
+        "--methods",
+        "pddl-art",
+        "--trials",
+        "1",
+        "--provider",
+        "oracle",
+    ]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("**Not a method:** this provider reads"), "{stdout}");
+    assert!(stdout.contains("Provider: oracle (offline: reads the demo's annotated"), "{stdout}");
     let o = run(&["bench", "--tasks", "nope", "--trials", "1"]);
     assert_eq!(o.status.code(), Some(23));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no task `nope`"));
@@ -237,8 +268,23 @@ fn every_check_runs_on_oil_filter_and_one_that_cannot_run_is_named() {
         serde_json::from_str(&std::fs::read_to_string(&meta).unwrap()).unwrap();
     v["task"].as_object_mut().unwrap().remove("id");
     std::fs::write(&meta, serde_json::to_string_pretty(&v).unwrap()).unwrap();
-    let out = dir.join("own");
+    // The built-in provider finds the steps by executing candidates in the scene: without
+    // one it says so and drafts nothing.
+    let out = dir.join("own-builtin");
     let o = run(&["run", demo.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(11), "{stdout}{stderr}");
+    assert!(format!("{stdout}{stderr}").contains("names no built-in scene"), "{stdout}{stderr}");
+    // The oracle, which reads the demo's annotated steps, still drafts from it.
+    let out = dir.join("own");
+    let o = run(&[
+        "run",
+        demo.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--provider",
+        "oracle",
+    ]);
     let (stdout, stderr) = (String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
     assert_eq!(o.status.code(), Some(0), "{stdout}{stderr}");
     assert!(stderr.contains("[Execution] did not run: the demo's scene is not a built-in one"));

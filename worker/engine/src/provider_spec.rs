@@ -1,12 +1,17 @@
 //! Who answers a run's questions, as the command line's `--provider` or the page's picker
-//! names it: the built-in offline provider, its simulated-mistakes mode, a replayed run
+//! names it: the built-in offline provider, the oracle (it reads the annotations), the
+//! simulated-mistakes mode, a replayed run
 //! record, scripted fixtures (test data), or a model.
 
 /// A provider, by name.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ProviderSpec {
-    /// `builtin`: offline, deterministic, answers from the demonstration's data.
+    /// `builtin`: offline, deterministic, answers from the demonstration's data; finds the
+    /// demonstrated steps itself (the default).
     Builtin,
+    /// `oracle`: the built-in provider handed the demo's annotated action segments (grading
+    /// data): an upper bound, labelled so in every output, never a method to compare.
+    Oracle,
     /// `builtin-mistakes`: the built-in provider with seeded, simulated VLM-typical mistakes
     /// in its drafts, repaired only from the pipeline's feedback.
     BuiltinMistakes,
@@ -33,7 +38,7 @@ pub enum ProviderSpec {
 pub enum SpecError {
     /// Not a provider name, and not a model either.
     #[error(
-        "unknown provider `{0}`: use builtin, builtin-mistakes, replay:RUN.json, scripted:FIXTURES.json, or a model such as openai/gpt-4o (through the proxy) or any model name with --base-url"
+        "unknown provider `{0}`: use builtin, oracle, builtin-mistakes, replay:RUN.json, scripted:FIXTURES.json, or a model such as openai/gpt-4o (through the proxy) or any model name with --base-url"
     )]
     Unknown(String),
 }
@@ -45,6 +50,9 @@ impl ProviderSpec {
     pub fn parse(spec: &str, custom_server: bool) -> Result<ProviderSpec, SpecError> {
         if spec == "builtin" {
             return Ok(ProviderSpec::Builtin);
+        }
+        if spec == "oracle" {
+            return Ok(ProviderSpec::Oracle);
         }
         if spec == "builtin-mistakes" {
             return Ok(ProviderSpec::BuiltinMistakes);
@@ -64,7 +72,13 @@ impl ProviderSpec {
     /// Whether it is the built-in provider (plain or with mistakes), which answers from the
     /// demonstration's data.
     pub fn is_builtin(&self) -> bool {
-        matches!(self, ProviderSpec::Builtin | ProviderSpec::BuiltinMistakes)
+        matches!(self, ProviderSpec::Builtin | ProviderSpec::Oracle | ProviderSpec::BuiltinMistakes)
+    }
+
+    /// Whether it reads the demo's annotated action segments (grading data): the oracle and
+    /// the simulated-mistakes mode built on it. Its numbers are an upper bound, not a method's.
+    pub fn reads_annotations(&self) -> bool {
+        matches!(self, ProviderSpec::Oracle | ProviderSpec::BuiltinMistakes)
     }
 
     /// Whether it looks at images (a model): its frames must be rendered.
@@ -88,6 +102,7 @@ mod tests {
     #[test]
     fn specs_name_providers() {
         assert_eq!(ProviderSpec::parse("builtin", false), Ok(ProviderSpec::Builtin));
+        assert_eq!(ProviderSpec::parse("oracle", false), Ok(ProviderSpec::Oracle));
         assert_eq!(
             ProviderSpec::parse("builtin-mistakes", false),
             Ok(ProviderSpec::BuiltinMistakes)

@@ -27,6 +27,8 @@ pub struct ProviderInputs {
 pub enum Prepared {
     /// The built-in provider.
     Builtin,
+    /// The oracle (the built-in provider reading the annotations).
+    Oracle,
     /// The built-in provider with simulated mistakes seeded by `seed`.
     Mistakes {
         /// The seed.
@@ -55,6 +57,7 @@ pub fn prepare_provider(
 ) -> Result<Prepared, EngineError> {
     match spec {
         ProviderSpec::Builtin => Ok(Prepared::Builtin),
+        ProviderSpec::Oracle => Ok(Prepared::Oracle),
         ProviderSpec::BuiltinMistakes => Ok(Prepared::Mistakes { seed }),
         ProviderSpec::Replay { path } => {
             let text = inputs.file_text.ok_or_else(|| missing(path))?;
@@ -77,11 +80,12 @@ pub fn prepare_provider(
 }
 
 impl Prepared {
-    /// The provider, for a demonstration annotated with `annotations` (only the built-in
-    /// provider reads them).
+    /// The provider, for a demonstration annotated with `annotations` (only the oracle and
+    /// the simulated-mistakes mode read them, and their labels say so).
     pub fn build(self, annotations: &Annotations) -> Box<dyn Provider> {
         match self {
-            Prepared::Builtin => Box::new(BuiltinProvider::new(annotations.clone())),
+            Prepared::Builtin => Box::new(BuiltinProvider::recognizing()),
+            Prepared::Oracle => Box::new(BuiltinProvider::oracle(annotations.clone())),
             Prepared::Mistakes { seed } => {
                 Box::new(MistakesProvider::new(seed, annotations.clone()))
             }

@@ -59,8 +59,15 @@ pub async fn load(
     match source {
         Source::Files(files) => {
             let DemoFile { demo, annotations } = demo::read_demo(files)?;
+            // Plans are executed in the scene the demo shows: its objects where its first
+            // sample has them (a demo recorded with other placements than the built-in ones).
             let scenario =
-                demo.meta.task.id.as_deref().and_then(|id| sim::builtin_scenario(id).ok());
+                demo.meta.task.id.as_deref().and_then(|id| sim::builtin_scenario(id).ok()).map(
+                    |mut s| {
+                        s.scene = demo::scene_as_demonstrated(&s.scene, &demo);
+                        s
+                    },
+                );
             Ok(Loaded { demo, annotations, scenario, recorded_with_frames: false })
         }
         Source::Task { id, seed, style, fps } => {

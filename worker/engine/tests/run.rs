@@ -39,9 +39,12 @@ fn go(
 
 #[test]
 fn a_task_runs_end_to_end_as_the_pipeline_does() {
-    let source = Source::Task { id: "check-oil".into(), seed: 0, style: "human".into(), fps: 5.0 };
-    let (out, seen) =
-        go(&request(source, ProviderSpec::Builtin, Method::PddlArt), ProviderInputs::default());
+    let source_of =
+        || Source::Task { id: "check-oil".into(), seed: 0, style: "human".into(), fps: 5.0 };
+    let (out, seen) = go(
+        &request(source_of(), ProviderSpec::Builtin, Method::PddlArt),
+        ProviderInputs::default(),
+    );
     let out = out.unwrap();
     assert!(seen[0].starts_with("note running without frames"), "{seen:?}");
     assert!(seen[1].starts_with("started builtin"), "{seen:?}");
@@ -52,9 +55,20 @@ fn a_task_runs_end_to_end_as_the_pipeline_does() {
     let task = grading::builtin_task("check-oil").unwrap();
     let file = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = pipeline::Input::new(&file.demo, Some(&task.scenario));
-    let provider = pipeline::BuiltinProvider::new(file.annotations.clone());
+    let provider = pipeline::BuiltinProvider::recognizing();
     let by_hand = pipeline::run::at_once(&input, &provider, &Config::default()).unwrap();
     assert_eq!(out.record.to_json(), by_hand.to_json());
+
+    // The oracle reads the annotations and says so.
+    let (out, _) =
+        go(&request(source_of(), ProviderSpec::Oracle, Method::PddlArt), ProviderInputs::default());
+    let record = out.unwrap().record;
+    assert!(
+        record.provider.starts_with("oracle (offline: reads the demo's annotated"),
+        "{}",
+        record.provider
+    );
+    assert_eq!(record.result.plan.len(), 5);
 }
 
 #[test]

@@ -144,7 +144,7 @@ pub async fn trial(
             };
             let scene = input.scenario.map(|s| &s.scene);
             let mut tools = Tools { demo: input.demo, execution: None, scene, symbolic: None };
-            let context = Context { frames, demo: input.demo, scene, execution: None };
+            let context = Context::without_host(frames, input.demo, scene, None);
             let reply = provider.ask(&question, &mut tools, context).await;
             let plan = reply
                 .as_ref()

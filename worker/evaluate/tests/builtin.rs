@@ -22,7 +22,7 @@ fn the_builtin_provider_does_every_task() {
         let demo::DemoFile { demo, annotations } =
             record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
         let input = Input::new(&demo, Some(&task.scenario));
-        let provider = BuiltinProvider::new(annotations);
+        let provider = BuiltinProvider::oracle(annotations);
         let record = at_once(&input, &provider, &Config::default()).unwrap();
         let id = task.id();
         assert!(record.result.stopped.is_none(), "{id}: {:?}", record.result.stopped);
@@ -62,7 +62,7 @@ fn the_mistakes_mode_makes_direct_plans_wrong_and_says_so() {
     let demo::DemoFile { demo, annotations } =
         record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&demo, Some(&task.scenario));
-    let builtin = BuiltinProvider::new(annotations.clone());
+    let builtin = BuiltinProvider::oracle(annotations.clone());
     let right = block_on(trial(EvalMethod::VlmPlan, &task, &input, &builtin, &NoFrames, 1));
     assert!(right.outcome.aligned);
     let mut failed = 0;
@@ -84,7 +84,7 @@ fn the_builtin_provider_declines_nl2plan_and_the_trial_is_not_scored() {
     let demo::DemoFile { demo, annotations } =
         record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&demo, Some(&task.scenario));
-    let provider = BuiltinProvider::new(annotations);
+    let provider = BuiltinProvider::oracle(annotations);
     let t = block_on(trial(
         EvalMethod::Pddl(pipeline::Method::Nl2Plan),
         &task,

@@ -31,7 +31,7 @@ fn the_builtin_provider_does_new_tasks_from_their_demonstrations() {
             let demo::DemoFile { demo, annotations } =
                 record::record_without_images(&task, seed, &record::Style::human(), 5.0).unwrap();
             let input = Input::new(&demo, Some(&task.scenario));
-            let provider = BuiltinProvider::new(annotations);
+            let provider = BuiltinProvider::oracle(annotations);
             let record = at_once(&input, &provider, &Config::default()).unwrap();
             let o = judge(&task, &record.result.plan, true, false);
             report.push(format!("{id} seed {seed}: {} steps, C {}", o.plan.len(), o.aligned));

@@ -29,7 +29,7 @@ mod native {
             let input = Input::new(&demo, Some(&task.scenario));
             group.bench_function(id, |b| {
                 b.iter(|| {
-                    let provider = BuiltinProvider::new(annotations.clone());
+                    let provider = BuiltinProvider::oracle(annotations.clone());
                     at_once(&input, &provider, &Config::default())
                 })
             });

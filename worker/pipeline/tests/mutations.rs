@@ -139,9 +139,9 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     let f = fixtures().into_iter().next().unwrap();
     let provider =
         MistakesProvider::with_operator(0, Operator::UndeclaredPredicate, f.annotations.clone());
-    assert!(provider.label().contains("simulated mistakes (seed 0"), "{}", provider.label());
+    assert!(provider.label().contains("simulated mistakes, seed 0"), "{}", provider.label());
     let scene = Some(&f.task.scenario.scene);
-    let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
+    let context = pipeline::Context::without_host(&NoFrames, &f.demo, scene, None);
     let mut tools =
         pipeline::checks::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
     let mut ask = |q: &Question| block_on(provider.ask(q, &mut tools, context)).unwrap().text;
@@ -188,7 +188,7 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
 fn a_seed_chooses_among_the_operators_that_apply() {
     let f = fixtures().into_iter().nth(1).unwrap();
     let scene = Some(&f.task.scenario.scene);
-    let context = pipeline::Context { frames: &NoFrames, demo: &f.demo, scene, execution: None };
+    let context = pipeline::Context::without_host(&NoFrames, &f.demo, scene, None);
     let generate =
         Question::Generate { task: task_text(&f), keyframes: Vec::new(), previous_error: None };
     let mut seen = std::collections::BTreeSet::new();
@@ -209,7 +209,11 @@ fn a_seed_chooses_among_the_operators_that_apply() {
     assert!(seen.len() >= 5, "{seen:?}");
     // A whole run is labelled as simulated in its record.
     let r = go(&f, &MistakesProvider::new(3, f.annotations.clone()));
-    assert!(r.provider.starts_with("builtin, simulated mistakes (seed 3)"), "{}", r.provider);
+    assert!(
+        r.provider.starts_with("builtin-mistakes (the oracle with simulated mistakes, seed 3"),
+        "{}",
+        r.provider
+    );
 }
 
 /// One cell of the study.

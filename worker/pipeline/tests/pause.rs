@@ -45,7 +45,7 @@ fn go(cancel_at: Option<usize>) -> (Vec<String>, pipeline::RunRecord) {
     let task = grading::builtin_task("check-oil").unwrap();
     let file = record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&file.demo, Some(&task.scenario));
-    let provider = BuiltinProvider::new(file.annotations);
+    let provider = BuiltinProvider::oracle(file.annotations);
     let log = Log::default();
     let cancel = CancelToken::new();
     let host = Host { log: log.clone(), cancel: cancel.clone(), cancel_at };

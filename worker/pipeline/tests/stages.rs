@@ -94,7 +94,7 @@ fn check_all(tasks: &[grading::Task]) -> (Vec<String>, Vec<String>) {
 /// The providers run on a demo with `annotations`.
 fn providers(annotations: &Annotations) -> Vec<(String, Box<dyn Provider>)> {
     let mut out: Vec<(String, Box<dyn Provider>)> =
-        vec![("builtin".into(), Box::new(BuiltinProvider::new(annotations.clone())))];
+        vec![("builtin".into(), Box::new(BuiltinProvider::oracle(annotations.clone())))];
     for seed in MISTAKE_SEEDS {
         let provider = MistakesProvider::new(seed, annotations.clone());
         out.push((format!("builtin-mistakes seed {seed}"), Box::new(provider)));
@@ -122,7 +122,8 @@ fn a_run_without_a_scene_says_which_checks_did_not_run() {
     let demo::DemoFile { demo, annotations } =
         record::record_without_images(&task, 0, &record::Style::human(), 5.0).unwrap();
     let input = Input::new(&demo, None);
-    let record = at_once(&input, &BuiltinProvider::new(annotations), &Config::default()).unwrap();
+    let record =
+        at_once(&input, &BuiltinProvider::oracle(annotations), &Config::default()).unwrap();
     let not_run: Vec<Stage> = record.result.not_run.iter().map(|n| n.stage).collect();
     assert_eq!(not_run, [Stage::Execution, Stage::CrossValidation], "{:?}", record.result);
     for stage in not_run {

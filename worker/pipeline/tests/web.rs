@@ -16,7 +16,8 @@ fn an_offline_run_finds_the_task_and_replays() {
     let demo::DemoFile { demo, annotations } =
         record::record_without_images(&task, 0, &record::Style::human(), 1.0).unwrap();
     let input = Input::new(&demo, Some(&task.scenario));
-    let record = at_once(&input, &BuiltinProvider::new(annotations), &Config::default()).unwrap();
+    let record =
+        at_once(&input, &BuiltinProvider::oracle(annotations), &Config::default()).unwrap();
     assert!(record.result.stopped.is_none(), "{:?}", record.result);
     let steps: Vec<sim::Step> =
         record.result.plan.iter().map(|s| sim::Step::parse_lowercase(s).unwrap()).collect();

@@ -162,7 +162,7 @@ impl OfflineRun {
     /// Runs the pipeline: `{"plan", "stopped", "events", "record_bytes"}`.
     pub fn run(&self) -> String {
         let input = pipeline::Input::new(&self.demo.demo, Some(&self.task.scenario));
-        let provider = pipeline::BuiltinProvider::new(self.demo.annotations.clone());
+        let provider = pipeline::BuiltinProvider::recognizing();
         let Some(record) = pipeline::run::at_once(&input, &provider, &pipeline::Config::default())
         else {
             return serde_json::json!({ "error": "the built-in provider waited" }).to_string();

@@ -75,7 +75,7 @@ impl MistakesProvider {
     /// `annotations` ([`BuiltinProvider::new`]).
     pub fn new(seed: u64, annotations: Annotations) -> MistakesProvider {
         MistakesProvider {
-            inner: BuiltinProvider::new(annotations),
+            inner: BuiltinProvider::oracle(annotations),
             seed,
             operator: None,
             state: Mutex::default(),
@@ -317,7 +317,7 @@ impl Provider for MistakesProvider {
     fn label(&self) -> String {
         let forced = self.operator.map(|op| format!(", operator {op}")).unwrap_or_default();
         format!(
-            "builtin, simulated mistakes (seed {}{forced}): drafts contain injected VLM-typical mistakes, repaired only from the pipeline's feedback",
+            "builtin-mistakes (the oracle with simulated mistakes, seed {}{forced}: drafts from the demo's annotated action segments, grading data, with injected VLM-typical mistakes, repaired from the pipeline's feedback)",
             self.seed
         )
     }

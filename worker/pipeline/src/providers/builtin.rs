@@ -1,13 +1,18 @@
 //! The built-in offline provider, the embedded default: deterministic, no network, no
 //! model. It answers every stage from the demonstration's data instead of images: PDDLGen
-//! by inducing the domain and problem from the annotated segments (`induce`), the
-//! initial-state check by evaluating the geometric vocabulary on the first sample, the
+//! by inducing the domain and problem from the demonstration's action segments (`induce`),
+//! the initial-state check by evaluating the geometric vocabulary on the first sample, the
 //! plan-vs-task check against the demonstrated steps, and predicate evaluation on the
 //! states at the matched demo and execution samples. Every reply is in the stages' contract,
 //! so it runs through the same parser and lands in the record like a VLM's.
 //!
-//! The annotated segments are grading data, not part of the [`Demo`] the pipeline hands its
-//! providers: this provider is given them explicitly ([`BuiltinProvider::new`]).
+//! Where the segments come from is what makes its numbers mean something:
+//! - [`BuiltinProvider::recognizing`] (`builtin`, the default) finds them itself, from what a
+//!   model could see: it executes candidate steps with the robot's action library in the
+//!   demo's scene and matches their tool paths to the trajectory (`induce::recognize`).
+//! - [`BuiltinProvider::oracle`] (`oracle`) is handed the demo's annotated segments, grading
+//!   data the pipeline never sees, and says so in its label: an upper bound and a
+//!   regression test, not a method to compare.
 
 use demo::format::{PoseRecord, Source, StepSpan};
 use demo::{Annotations, Demo};
@@ -18,47 +23,144 @@ use crate::providers::{Context, Provider, ProviderError, Reply};
 use crate::question::{FrameRef, Question};
 
 /// The built-in provider's label.
-pub const BUILTIN_LABEL: &str =
-    "builtin (offline: answers from the demonstration's data, no model)";
+pub const BUILTIN_LABEL: &str = "builtin (offline, no model: finds the demonstrated steps by executing candidate steps with the robot's action library and matching them to the trajectory)";
 
-/// Answers from the demonstration's data and its annotated segments. It remembers the states
-/// it computed (of the demo, and of the latest execution) so that evaluating every action's
-/// predicates does not re-evaluate the vocabulary on whole trajectories.
+/// The oracle's label.
+pub const ORACLE_LABEL: &str = "oracle (offline: reads the demo's annotated action segments, grading data no method sees; an upper bound, not a method)";
+
+/// Answers from the demonstration's data and its action segments (recognised, or the
+/// annotated ones for the oracle). It remembers what it computed (the segments, the states
+/// of the demo and of the latest execution) so that evaluating every action's predicates
+/// does not re-evaluate the vocabulary on whole trajectories.
 #[derive(Debug)]
 pub struct BuiltinProvider {
-    /// The demonstration's annotated segments (grading data, given explicitly).
-    annotations: Annotations,
+    segments: Segments,
     cache: std::sync::Mutex<StateCache>,
+}
+
+/// Where the action segments come from.
+#[derive(Debug)]
+enum Segments {
+    /// The demonstration's annotated segments (grading data, given explicitly): the oracle.
+    Annotated(std::sync::Arc<Annotations>),
+    /// Recognised from the demonstration and the action library.
+    Recognized,
 }
 
 #[derive(Debug, Default)]
 struct StateCache {
-    /// The demo's states, keyed by its trajectory's digest.
-    demo: Option<(u64, std::sync::Arc<Vec<induce::State>>)>,
-    /// The latest execution's states, keyed by its samples' digest.
-    execution: Option<(u64, std::sync::Arc<Vec<induce::State>>)>,
+    /// The recognised segments, keyed by the demo's trajectory.
+    recognized: Option<(Key, Result<std::sync::Arc<Annotations>, String>)>,
+    /// The demo's states, keyed by its trajectory.
+    demo: Option<(Key, std::sync::Arc<Vec<induce::State>>)>,
+    /// The latest execution's states, keyed by its samples.
+    execution: Option<(Key, std::sync::Arc<Vec<induce::State>>)>,
 }
 
 impl BuiltinProvider {
-    /// A provider that learns from the demonstration's `annotations` (its annotated action
-    /// segments, which the demo the pipeline hands it does not hold), with nothing cached.
-    pub fn new(annotations: Annotations) -> BuiltinProvider {
-        BuiltinProvider { annotations, cache: std::sync::Mutex::default() }
+    /// The built-in provider: it recognises the demonstrated steps itself.
+    pub fn recognizing() -> BuiltinProvider {
+        BuiltinProvider { segments: Segments::Recognized, cache: std::sync::Mutex::default() }
+    }
+
+    /// The oracle: learns from the demonstration's `annotations` (its annotated action
+    /// segments, which the demo the pipeline hands it does not hold).
+    pub fn oracle(annotations: Annotations) -> BuiltinProvider {
+        BuiltinProvider {
+            segments: Segments::Annotated(std::sync::Arc::new(annotations)),
+            cache: std::sync::Mutex::default(),
+        }
+    }
+
+    /// Whether it reads the annotations.
+    pub fn is_oracle(&self) -> bool {
+        matches!(self.segments, Segments::Annotated(_))
+    }
+
+    /// The action segments of `demo`: the annotated ones, or those recognised in `scene`.
+    pub fn segments(
+        &self,
+        demo: &Demo,
+        scene: Option<&scene::SceneSpec>,
+    ) -> Result<std::sync::Arc<Annotations>, ProviderError> {
+        if let Segments::Annotated(a) = &self.segments {
+            return Ok(a.clone());
+        }
+        let identity = demo_identity(demo);
+        if let Ok(mut c) = self.cache.lock()
+            && let Some((k, r)) = &mut c.recognized
+            && let Some(key) = same(k, identity, || trajectory_key(demo))
+        {
+            *k = key;
+            return r.clone().map_err(ProviderError::Unsupported);
+        }
+        let key = Key { identity, digest: trajectory_key(demo) };
+        let found = match scene {
+            None => Err(induce::RecognizeError::NoScene.to_string()),
+            Some(scene) => {
+                induce::recognize(demo, scene).map_err(|e| e.to_string()).and_then(recognized)
+            }
+        };
+        if let Ok(mut c) = self.cache.lock() {
+            c.recognized = Some((key, found.clone()));
+        }
+        found.map_err(ProviderError::Unsupported)
+    }
+
+    /// Recognises the demo's steps into the cache (unless they are there, or this is the
+    /// oracle), awaiting the host's turn between steps and stopping when the run is
+    /// cancelled. A recognition that fails is cached as its error, which the question's
+    /// answer reports.
+    async fn recognize_pausing(&self, context: &Context<'_>) -> Result<(), ProviderError> {
+        let (Segments::Recognized, Some(scene)) = (&self.segments, context.scene) else {
+            return Ok(());
+        };
+        let demo = context.demo;
+        let identity = demo_identity(demo);
+        if let Ok(mut c) = self.cache.lock()
+            && let Some((k, _)) = &mut c.recognized
+            && let Some(key) = same(k, identity, || trajectory_key(demo))
+        {
+            *k = key;
+            return Ok(());
+        }
+        let found = match induce::Recognizer::new(demo, scene) {
+            Err(e) => Err(e.to_string()),
+            Ok(mut r) => loop {
+                match r.step() {
+                    Ok(true) => {}
+                    Ok(false) => break recognized(r.finish()),
+                    Err(e) => break Err(e.to_string()),
+                }
+                context.pause.pause().await;
+                if context.cancel.is_some_and(|c| c.is_cancelled()) {
+                    return Err(ProviderError::Cancelled);
+                }
+            },
+        };
+        if let Ok(mut c) = self.cache.lock() {
+            c.recognized = Some((Key { identity, digest: trajectory_key(demo) }, found));
+        }
+        Ok(())
     }
 
     fn demo_states(
         &self,
         demo: &Demo,
         scene: Option<&scene::SceneSpec>,
-    ) -> Result<std::sync::Arc<Vec<induce::State>>, induce::InduceError> {
-        let key = trajectory_key(demo);
-        if let Ok(c) = self.cache.lock()
-            && let Some((k, s)) = &c.demo
-            && *k == key
+    ) -> Result<std::sync::Arc<Vec<induce::State>>, ProviderError> {
+        let identity = demo_identity(demo);
+        if let Ok(mut c) = self.cache.lock()
+            && let Some((k, s)) = &mut c.demo
+            && let Some(key) = same(k, identity, || trajectory_key(demo))
         {
+            *k = key;
             return Ok(s.clone());
         }
-        let states = std::sync::Arc::new(induce::states(demo, &self.annotations, scene)?);
+        let key = Key { identity, digest: trajectory_key(demo) };
+        let segments = self.segments(demo, scene)?;
+        let states =
+            std::sync::Arc::new(induce::states(demo, &segments, scene).map_err(unsupported)?);
         if let Ok(mut c) = self.cache.lock() {
             c.demo = Some((key, states.clone()));
         }
@@ -70,8 +172,10 @@ impl BuiltinProvider {
         demo: &Demo,
         scene: &scene::SceneSpec,
         run: &sim::Execution,
-    ) -> Result<std::sync::Arc<Vec<induce::State>>, induce::InduceError> {
-        let key = sim::digest(&run.samples);
+    ) -> Result<std::sync::Arc<Vec<induce::State>>, ProviderError> {
+        // Executions come and go within a run (each correction executes anew, possibly into
+        // the memory of the last one), so they are always compared by digest.
+        let key = Key { identity: (0, 0, 0), digest: sim::digest(&run.samples) };
         if let Ok(c) = self.cache.lock()
             && let Some((k, s)) = &c.execution
             && *k == key
@@ -79,12 +183,60 @@ impl BuiltinProvider {
             return Ok(s.clone());
         }
         let (exec_demo, exec_steps) = execution_as_demo(demo, scene, run);
-        let states = std::sync::Arc::new(induce::states(&exec_demo, &exec_steps, Some(scene))?);
+        let states = std::sync::Arc::new(
+            induce::states(&exec_demo, &exec_steps, Some(scene)).map_err(unsupported)?,
+        );
         if let Ok(mut c) = self.cache.lock() {
             c.execution = Some((key, states.clone()));
         }
         Ok(states)
     }
+}
+
+/// The segments of a recognition that found steps.
+fn recognized(r: induce::Recognition) -> Result<std::sync::Arc<Annotations>, String> {
+    if r.steps.is_empty() {
+        return Err(format!(
+            "the built-in provider recognised no step in the demonstration{}",
+            r.notes.first().map(|n| format!(": {n}")).unwrap_or_default()
+        ));
+    }
+    Ok(std::sync::Arc::new(r.segments()))
+}
+
+fn unsupported(e: induce::InduceError) -> ProviderError {
+    ProviderError::Unsupported(format!("the built-in provider cannot answer: {e}"))
+}
+
+/// Where a demo's samples are in memory, how many there are, and the bits of the first and
+/// last sample's time and tool position: the cache's fast path. A run asks about one demo,
+/// held in place for the whole run; anything else is compared by its digest.
+type Identity = (usize, usize, u64);
+
+/// A cache key: the identity, and the digest computed once when the identity is new.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Key {
+    identity: Identity,
+    digest: u64,
+}
+
+/// Whether `cached` is the key of the samples at `identity` (`digest` computes theirs, only
+/// when the identity differs).
+fn same(cached: &Key, identity: Identity, digest: impl FnOnce() -> u64) -> Option<Key> {
+    if cached.identity == identity {
+        return Some(*cached);
+    }
+    let d = digest();
+    (cached.digest == d).then_some(Key { identity, digest: d })
+}
+
+fn demo_identity(demo: &Demo) -> Identity {
+    let mut h = scene::Fnv1a64::new();
+    for p in [demo.trajectory.first(), demo.trajectory.last()].into_iter().flatten() {
+        h.write_u64(p.t_s.to_bits());
+        p.ee.xyz_m.iter().for_each(|x| h.write_u64(x.to_bits()));
+    }
+    (demo.trajectory.as_ptr() as usize, demo.trajectory.len(), h.finish())
 }
 
 /// A digest of a demo's trajectory (times, poses, gripper), to key cached states.
@@ -144,6 +296,9 @@ pub fn execution_as_demo(
     (Demo { meta, trajectory, frames: Vec::new() }, Annotations { steps: steps.collect() })
 }
 
+/// Why the built-in provider does not answer the chain-of-thought baseline.
+pub const COT_DECLINED: &str = "the chain-of-thought baseline is a language model reasoning over the task before it plans; the built-in provider has no model to reason with (n/a offline): run it with a model provider";
+
 /// Why the built-in provider does not answer NL2PLAN's questions.
 pub const NL2PLAN_DECLINED: &str = "NL2PLAN is a text-only baseline, and the built-in provider answers from the demonstration's data, which NL2PLAN must not see (it has no language model to read the text with): run NL2PLAN with a model provider";
 
@@ -155,29 +310,34 @@ fn sample_of(f: &FrameRef) -> usize {
 
 impl BuiltinProvider {
     fn answer(&self, question: &Question, context: &Context<'_>) -> Result<String, ProviderError> {
-        let unsupported = |e: induce::InduceError| {
-            ProviderError::Unsupported(format!("the built-in provider cannot answer: {e}"))
-        };
         match question {
             Question::Generate { .. } | Question::Correct { .. } => {
                 // Its draft is its best answer; a correction re-derives it from the data.
-                let induced = induce::induce(context.demo, &self.annotations, context.scene)
-                    .map_err(unsupported)?;
+                let segments = self.segments(context.demo, context.scene)?;
+                let induced =
+                    induce::induce(context.demo, &segments, context.scene).map_err(unsupported)?;
                 Ok(fence(&induced.domain, &induced.problem))
             }
             Question::InitialState { problem, .. } => {
-                let states = self.demo_states(context.demo, context.scene).map_err(unsupported)?;
+                let states = self.demo_states(context.demo, context.scene)?;
                 let Some(first) = states.first() else { return Ok(verdict(&[])) };
                 Ok(verdict(&initial_state_mismatches(problem, first)))
             }
             Question::PlanSemantics { plan, .. } => {
-                Ok(verdict(&plan_mismatches(plan, &self.annotations)))
+                let segments = self.segments(context.demo, context.scene)?;
+                Ok(verdict(&plan_mismatches(plan, &segments)))
+            }
+            Question::DirectPlan { chain_of_thought: true, .. } if !self.is_oracle() => {
+                Err(ProviderError::Unsupported(COT_DECLINED.into()))
             }
             Question::DirectPlan { chain_of_thought, .. } => {
-                // What the demonstration's annotated segments show, in order.
-                let steps = &self.annotations.steps;
+                // The demonstrated steps, in order.
+                let segments = self.segments(context.demo, context.scene)?;
+                let steps = &segments.steps;
                 if steps.is_empty() {
-                    return Err(ProviderError::Unsupported("the built-in provider needs the demo's annotated action segments to name its steps".into()));
+                    return Err(ProviderError::Unsupported(
+                        "the built-in provider found no demonstrated step to name".into(),
+                    ));
                 }
                 let plan: Vec<String> = steps.iter().map(|s| step_text(&s.step)).collect();
                 let why = if *chain_of_thought {
@@ -192,10 +352,8 @@ impl BuiltinProvider {
                 let (Some(run), Some(scene)) = (context.execution, context.scene) else {
                     return Err(ProviderError::Unsupported("the built-in provider needs the execution and the scene to evaluate predicates".into()));
                 };
-                let demo_states =
-                    self.demo_states(context.demo, context.scene).map_err(unsupported)?;
-                let exec_states =
-                    self.execution_states(context.demo, scene, run).map_err(unsupported)?;
+                let demo_states = self.demo_states(context.demo, context.scene)?;
+                let exec_states = self.execution_states(context.demo, scene, run)?;
                 let value = |states: &[induce::State], f: &FrameRef, atom: &GroundAtom| {
                     states.get(sample_of(f)).map(|s| s.holds_atom(atom))
                 };
@@ -292,7 +450,10 @@ fn plan_mismatches(plan: &[String], annotations: &Annotations) -> Vec<String> {
 
 impl Provider for BuiltinProvider {
     fn label(&self) -> String {
-        BUILTIN_LABEL.into()
+        match self.segments {
+            Segments::Annotated(_) => ORACLE_LABEL.into(),
+            Segments::Recognized => BUILTIN_LABEL.into(),
+        }
     }
 
     fn ask<'a>(
@@ -301,7 +462,11 @@ impl Provider for BuiltinProvider {
         _tools: &'a mut dyn ToolSet,
         context: Context<'a>,
     ) -> BoxFuture<'a, Result<Reply, ProviderError>> {
-        let result = self.answer(question, &context).map(|text| Reply { text, ..Reply::default() });
-        Box::pin(async move { result })
+        Box::pin(async move {
+            if !matches!(question, Question::Nl2Plan { .. }) {
+                self.recognize_pausing(&context).await?;
+            }
+            self.answer(question, &context).map(|text| Reply { text, ..Reply::default() })
+        })
     }
 }

@@ -97,6 +97,25 @@ pub struct Context<'a> {
     pub scene: Option<&'a scene::SceneSpec>,
     /// The latest execution, once there is one.
     pub execution: Option<&'a sim::Execution>,
+    /// The host's turn, for a provider that computes long before it answers (the built-in
+    /// provider's recognition awaits it between steps).
+    pub pause: &'a dyn crate::run::pause::Pause,
+    /// Set when the run is cancelled; such a provider stops and answers
+    /// [`ProviderError::Cancelled`].
+    pub cancel: Option<&'a crate::run::cancel::CancelToken>,
+}
+
+impl<'a> Context<'a> {
+    /// The context of a question asked outside a run: no host to pause for, nothing to
+    /// cancel.
+    pub fn without_host(
+        frames: &'a dyn FrameSource,
+        demo: &'a demo::Demo,
+        scene: Option<&'a scene::SceneSpec>,
+        execution: Option<&'a sim::Execution>,
+    ) -> Context<'a> {
+        Context { frames, demo, scene, execution, pause: &crate::run::pause::NoPause, cancel: None }
+    }
 }
 
 /// Answers questions.

@@ -252,6 +252,8 @@ impl Runner<'_, '_> {
             demo: self.input.demo,
             scene: self.input.scenario.map(|t| &t.scene),
             execution: self.execution.as_ref(),
+            pause: self.pause,
+            cancel: Some(self.cancel),
         }
     }
 
