@@ -14,7 +14,7 @@ use crate::models;
 use crate::painter::Painter;
 use crate::pddl_view;
 use crate::playback::Lane;
-use crate::predicates::{self, StepChecks};
+use crate::predicates::{self, Row, StepChecks};
 use crate::share::{self, Fragment, Inputs, Shared};
 use crate::upload::{self, Upload};
 use crate::versions::{self, PddlVersion};
@@ -956,9 +956,12 @@ fn step_rows(state: State, c: StepChecks) -> impl IntoView {
             })}
         </th>
     };
-    let verdict = |mismatch: Option<String>| match mismatch {
-        None => view! { <td class="agrees">"same on both"</td> }.into_any(),
-        Some(m) => view! { <td class="mismatch">{m}</td> }.into_any(),
+    let verdict = |row: &Row| match (&row.mismatch, row.values) {
+        (Some(m), _) => view! { <td class="mismatch">{m.clone()}</td> }.into_any(),
+        (None, Some((None, _) | (_, None))) => {
+            view! { <td class="pending">{row.agreement()}</td> }.into_any()
+        }
+        (None, _) => view! { <td class="agrees">{row.agreement()}</td> }.into_any(),
     };
     let mut rows: Vec<AnyView> = Vec::new();
     let mut head = Some(head);
@@ -968,10 +971,10 @@ fn step_rows(state: State, c: StepChecks) -> impl IntoView {
                 <tr>
                     {head.take()}
                     <td>{row.side.word()}</td>
-                    <td><code>{row.atom}</code></td>
+                    <td><code>{row.atom.clone()}</code></td>
                     {match &c.no_verdict {
                         Some(why) => view! { <td class="pending">{why.clone()}</td> }.into_any(),
-                        None => verdict(row.mismatch),
+                        None => verdict(&row),
                     }}
                 </tr>
             }

@@ -1,6 +1,7 @@
 //! The predicate table: per plan step of the last cross-validated version, each
-//! precondition and effect the model was asked about, its verdict (the same on the demo and
-//! the execution, or the mismatch the model named), the frames compared and the tool calls
+//! precondition and effect the model was asked about, its values on the demo and the
+//! execution (the verdict's table) and the mismatch computed from them, the frames compared
+//! and the tool calls
 //! (name, arguments, result) made while answering. Read from the run's events
 //! (`asked` with an `evaluate_predicates` question, `verdict` of `cross_validation`), the
 //! same live and replayed; plain data, tested natively.
@@ -33,8 +34,24 @@ pub struct Row {
     pub side: Side,
     /// The grounded atom or literal, as asked (`(holding cap)`, `(not (at cap))`).
     pub atom: String,
-    /// The mismatch the model named for it (`None`: the same on demo and execution).
+    /// The mismatch found for it (`None`: the same on demo and execution, or not judged).
     pub mismatch: Option<String>,
+    /// The atom's values on the demonstration and the execution, from the verdict's table
+    /// (`None` each: not judged; the whole `None`: the verdict has no table).
+    pub values: Option<(Option<bool>, Option<bool>)>,
+}
+
+impl Row {
+    /// The cell for a row without a mismatch: what was judged.
+    pub fn agreement(&self) -> String {
+        let word = |v: Option<bool>| v.map_or_else(|| "not judged".to_owned(), |b| b.to_string());
+        match self.values {
+            None => "same on both".into(),
+            Some((None, None)) => "not judged".into(),
+            Some((Some(d), Some(e))) if d == e => format!("same on both: {d}"),
+            Some((d, e)) => format!("demo {}, execution {}", word(d), word(e)),
+        }
+    }
 }
 
 /// One tool call made while answering.
@@ -122,6 +139,27 @@ fn naming<'m>(mismatches: &'m [String], atom: &str) -> Option<&'m String> {
         .or_else(|| mismatches.iter().find(|m| m.contains(bare)))
 }
 
+/// `row`'s values in a verdict's table (rows are stored by their positive atom, so a
+/// negated literal's values are negated back); not judged when the table has no row for it.
+fn values_of(table: &[Value], row: &Row) -> (Option<bool>, Option<bool>) {
+    let (atom, positive) = match row.atom.strip_prefix("(not ").and_then(|a| a.strip_suffix(')')) {
+        Some(inner) => (inner.trim(), false),
+        None => (row.atom.as_str(), true),
+    };
+    let when = match row.side {
+        Side::Precondition => "before",
+        Side::Effect => "after",
+    };
+    let norm = |t: &str| t.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase();
+    let Some(found) =
+        table.iter().find(|r| text(&r["when"]) == when && norm(text(&r["atom"])) == norm(atom))
+    else {
+        return (None, None);
+    };
+    let side = |v: &Value| v.as_bool().map(|b| b == positive);
+    (side(&found["demo"]), side(&found["execution"]))
+}
+
 /// The table: one entry per step of the last version whose steps were cross-validated, in
 /// step order.
 pub fn table(events: &[Value]) -> Vec<StepChecks> {
@@ -136,12 +174,18 @@ pub fn table(events: &[Value]) -> Vec<StepChecks> {
                 let Some(step) = q["step"].as_u64().map(|s| s as usize) else { continue };
                 let mut rows: Vec<Row> = strings(&q["preconditions"])
                     .into_iter()
-                    .map(|atom| Row { side: Side::Precondition, atom, mismatch: None })
+                    .map(|atom| Row {
+                        side: Side::Precondition,
+                        atom,
+                        mismatch: None,
+                        values: None,
+                    })
                     .collect();
                 rows.extend(strings(&q["effects"]).into_iter().map(|atom| Row {
                     side: Side::Effect,
                     atom,
                     mismatch: None,
+                    values: None,
                 }));
                 let reply = &event["reply"];
                 let no_verdict = match (&reply["Ok"], &reply["Err"]) {
@@ -175,8 +219,10 @@ pub fn table(events: &[Value]) -> Vec<StepChecks> {
                     continue;
                 };
                 let mismatches = strings(&event["mismatches"]);
+                let table = event["table"].as_array();
                 for row in &mut entry.rows {
                     row.mismatch = naming(&mismatches, &row.atom).cloned();
+                    row.values = table.map(|t| values_of(t, row));
                 }
                 entry.other = mismatches
                     .iter()
@@ -254,6 +300,28 @@ mod tests {
         assert_eq!(s.calls[0].name, "proximity");
         assert_eq!(s.calls[0].result.as_deref(), Ok(r#"{"distance_m":0.01}"#));
         assert!(s.no_verdict.is_none());
+    }
+
+    #[test]
+    fn rows_show_the_values_of_the_verdicts_table() {
+        let events = [
+            json!({"event": "executed", "version": 0}),
+            asked(
+                1,
+                &["(hand_empty)", "(not (at cap))"],
+                &["(holding cap)"],
+                json!({"Ok": {"text": ""}}),
+            ),
+            json!({"event": "verdict", "stage": "cross_validation", "version": 0, "step": 1,
+            "mismatches": [],
+            "table": [
+                {"atom": "(hand_empty)", "when": "before", "demo": true, "execution": true},
+                {"atom": "(at cap)", "when": "before", "demo": false, "execution": null},
+            ]}),
+        ];
+        let t = table(&events);
+        let cells: Vec<String> = t[0].rows.iter().map(Row::agreement).collect();
+        assert_eq!(cells, ["same on both: true", "demo true, execution not judged", "not judged"]);
     }
 
     #[test]

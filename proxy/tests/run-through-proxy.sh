@@ -75,6 +75,25 @@ grep -q "^stage evaluate_predicates: [1-9]" "$work/model.out" || {
 }
 sed -n '2,$p' "$work/model.out"
 
+# The bench with a model provider: predicate evaluation sees the execution's frames as well
+# as the demo's (4 images per question: demo before and after, execution before and after).
+"$bin/examples/fake_model" "$work/offline/run.json" "${model##*:}" >"$work/bench-model.out" 2>"$work/bench-model.log" &
+model_pid=$!
+pids=("$model_pid" "${pids[@]}")
+listening_url "$work/bench-model.out" "$model_pid" >/dev/null
+"$bin/pddl-art" bench --tasks "$task" --methods pddl-art --trials 1 --provider anthropic/claude-sonnet-4-5 \
+  --base-url "$proxy/v1" --out "$work/bench" >"$work/bench.out" 2>"$work/bench.log"
+kill "$model_pid"
+wait "$model_pid" 2>/dev/null || true
+pids=("${pids[@]:1}")
+read -r asked shown < <(sed -n 's/^stage evaluate_predicates: \([0-9]*\) request(s), \([0-9]*\) image(s)$/\1 \2/p' "$work/bench-model.out")
+if [ -z "${asked:-}" ] || [ "$asked" -eq 0 ] || [ "$shown" -ne $((4 * asked)) ]; then
+  echo "error: the bench's predicate questions did not carry the demo's and the execution's frames (${asked:-0} questions, ${shown:-0} images)" >&2
+  cat "$work/bench-model.out" "$work/bench.log" >&2
+  exit 1
+fi
+echo "run-through-proxy: bench: $asked predicate question(s) with $shown image(s)"
+
 "$bin/pddl-art" run "$task" --seed 0 --method nl2plan --provider openai/gpt-4o \
   --base-url "$proxy/v1" --out "$work/nl2plan-run" >"$work/nl2plan-run.out" 2>"$work/nl2plan-run.log"
 diff "$work/nl2plan-scripted/plan" "$work/nl2plan-run/plan"

@@ -1,12 +1,12 @@
 //! `pddl-art bench --tasks all --methods all --trials N --provider P`: the paper's Table II.
 //! Each trial records a fresh demonstration (seed = trial number), runs every method on it
-//! and judges the plan in the simulator: F (plan found / sequence executes), T (trivial
-//! plan), C (success criteria met). Per task and averaged, as Markdown (stdout), CSV and
+//! and judges the plan in the simulator, the same way for every method: F (the plan
+//! executes to the end, or is empty), T (trivial: empty), C (success criteria met). Per task and averaged, as Markdown (stdout), CSV and
 //! JSON (`--out DIR`), with progress on stderr and `--jobs` trials at a time.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use evaluate::{EvalMethod, Outcome, Score, trial};
@@ -43,6 +43,9 @@ struct TrialRow {
     method: &'static str,
     trial: usize,
     found: bool,
+    /// PDDL methods: the planner found a plan for the final PDDL (the paper's F for them).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    planned: Option<bool>,
     trivial: bool,
     aligned: bool,
     plan_length: usize,
@@ -130,6 +133,7 @@ fn trial_row(
         method: m.name(),
         trial: k,
         found: o.found,
+        planned: o.planned,
         trivial: o.trivial,
         aligned: o.aligned,
         plan_length: o.plan.len(),
@@ -154,6 +158,16 @@ pub fn run(args: &EvalArgs) -> u8 {
         Err(code) => return code,
     };
     let render = !spec.is_builtin() && !matches!(spec, engine::ProviderSpec::Scripted { .. });
+    // A model sees the execution's frames too (predicate evaluation): one headless renderer
+    // for every trial, drawing one picture at a time.
+    let renderer: Option<Arc<dyn engine::Renderer>> = if spec.needs_images() {
+        match crate::edge::CliRenderer::new() {
+            Ok(r) => Some(Arc::new(r)),
+            Err(code) => return code,
+        }
+    } else {
+        None
+    };
     let jobs: Vec<(usize, usize)> =
         (0..tasks.len()).flat_map(|t| (0..args.trials).map(move |k| (t, k))).collect();
     let total = jobs.len() * methods.len();
@@ -210,8 +224,11 @@ pub fn run(args: &EvalArgs) -> u8 {
                         l.get_or_insert_with(|| provider.label());
                     }
                     let input = Input::new(&file.demo, Some(&task.scenario));
-                    // Demo frames; no execution frames (the bench renders none yet).
-                    let frames = engine::Frames { demo: &file.demo, scene: None, renderer: None };
+                    let frames = engine::Frames {
+                        demo: &file.demo,
+                        scene: Some(&task.scenario.scene),
+                        renderer: renderer.clone(),
+                    };
                     for &m in &methods {
                         let t0 = Instant::now();
                         let result = runtime.block_on(trial(
@@ -298,6 +315,7 @@ fn markdown(
         };
         let o = Outcome {
             found: r.found,
+            planned: None,
             trivial: r.trivial,
             aligned: r.aligned,
             plan: Vec::new(),
@@ -323,6 +341,7 @@ fn markdown(
     if reads_annotations {
         out.push_str("**Not a method:** this provider reads the demonstrations' annotated action segments (grading data no method sees). Its rows are an upper bound and a regression test, not a result to compare.\n\n");
     }
+    out.push_str("F: the plan executes in the simulator to the end, or is empty (trivial, counted as the paper counts it); T: the plan is empty; C: executed, it meets the task's success criteria. The same for every method.\n\n");
     out.push_str("| task | method | F % | T % | C % |\n|---|---|---|---|---|\n");
     for (t, task) in tasks.iter().enumerate() {
         for (m, method) in methods.iter().enumerate() {

@@ -32,8 +32,11 @@ fn a_scripted_run_writes_files_and_a_record_that_replays() {
         serde_json::json!({"stage": "initial_state", "reply": ok}),
         serde_json::json!({"stage": "plan_semantics", "reply": ok}),
     ];
-    fixtures
-        .extend((0..5).map(|_| serde_json::json!({"stage": "evaluate_predicates", "reply": ok})));
+    fixtures.extend(
+        (0..5).map(
+            |_| serde_json::json!({"stage": "evaluate_predicates", "reply": "{\"atoms\": []}"}),
+        ),
+    );
     let script = dir.join("fixtures.json");
     std::fs::write(&script, serde_json::to_string(&fixtures).unwrap()).unwrap();
     let out = dir.join("out");

@@ -81,9 +81,9 @@ pub async fn run(
     let images = request.provider.needs_images();
     let source = &request.source;
     let loaded = load(source, renderer.as_deref(), images, &mut *progress, pause, cancel).await?;
-    if request.provider.is_builtin() && loaded.annotations.is_empty() {
+    if request.provider.reads_annotations() && loaded.annotations.is_empty() {
         return Err(EngineError::Usage(
-            "the built-in provider learns from the demo's annotated action segments (`source.steps`), which this demo does not have: annotate it, or use a VLM provider".into(),
+            "this provider (the oracle, or the simulated mistakes built on it) reads the demo's annotated action segments (`source.steps`), which this demo does not have: use `builtin`, which finds the steps itself, or a model provider".into(),
         ));
     }
     let provider = prepared.build(&loaded.annotations);

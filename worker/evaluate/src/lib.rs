@@ -1,8 +1,10 @@
 //! The paper's evaluation: the methods (VLM-PLAN, VLM-PLAN with chain of thought, NL2PLAN,
-//! PDDL-ART zero-shot, stage 1 only, full PDDL-ART) and the metrics of one trial: F (a plan
-//! is found, the empty plan included as the paper counts it; for direct plans, the action
-//! sequence executes), T (the plan is trivial: empty), C (the plan, executed in the
-//! simulator, meets the task's success criteria; automatic, no human judgement).
+//! PDDL-ART zero-shot, stage 1 only, full PDDL-ART) and the metrics of one trial, defined
+//! the same way for every method: F (the method's plan is feasible: a sequence of the task's
+//! actions that the robot's action library carries out in the simulator to the end, or the
+//! empty plan, which counts as the paper counts it), T (the plan is trivial: empty, the
+//! planner or the model saying the goal already holds), C (the plan, executed in the
+//! simulator, meets the task's success criteria; automatic, no human judgement). C implies F.
 //!
 //! **Architecture invariant.** The success criteria are used here only: this crate depends
 //! on both the pipeline and the grading, and the pipeline on neither this crate nor the
@@ -62,9 +64,13 @@ impl EvalMethod {
 /// One trial's metrics.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
-    /// F: a plan was found, the empty plan included as in the paper (direct plans: the
-    /// sequence executes).
+    /// F: the plan is feasible: it executes in the simulator to the end, or it is empty
+    /// (trivial, included as in the paper).
     pub found: bool,
+    /// PDDL methods: the planner found a plan for the final PDDL, the empty one included
+    /// (the paper's F for them, before execution); `None` for the direct plans.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub planned: Option<bool>,
     /// T: the plan is empty (the goal already held).
     pub trivial: bool,
     /// C: executed, the plan meets the task's success criteria.
@@ -81,8 +87,9 @@ pub struct Outcome {
     pub unanswered: Option<String>,
 }
 
-/// Executes `plan` in `task` and judges it; `found` and `trivial` come from the method.
-pub fn judge(task: &grading::Task, plan: &[String], found: bool, trivial: bool) -> Outcome {
+/// Executes `plan` in `task` and judges it; `trivial` (the plan is empty because the goal
+/// already holds) comes from the method. F is the plan executing to the end, or trivial.
+pub fn judge(task: &grading::Task, plan: &[String], trivial: bool) -> Outcome {
     let steps: Option<Vec<sim::Step>> =
         plan.iter().map(|s| sim::Step::parse_lowercase(s).ok()).collect();
     let (aligned, failure, unmet) = match steps {
@@ -103,7 +110,26 @@ pub fn judge(task: &grading::Task, plan: &[String], found: bool, trivial: bool) 
             Err(e) => (false, Some(e), Vec::new()),
         },
     };
-    Outcome { found, trivial, aligned, plan: plan.to_vec(), failure, unmet, unanswered: None }
+    let found = trivial || (!plan.is_empty() && failure.is_none());
+    Outcome {
+        found,
+        planned: None,
+        trivial,
+        aligned,
+        plan: plan.to_vec(),
+        failure,
+        unmet,
+        unanswered: None,
+    }
+}
+
+/// Whether `text` holds a fenced plan block with no step in it (the direct-plan prompt's
+/// contract, answered with nothing to do).
+fn empty_plan_block(text: &str) -> bool {
+    text.split("```").skip(1).step_by(2).any(|block| {
+        let (tag, body) = block.split_once('\n').unwrap_or((block, ""));
+        tag.trim().eq_ignore_ascii_case("plan") && !body.contains('(')
+    })
 }
 
 /// The provider's refusal, if the first question of a trial was declined as unsupported
@@ -143,15 +169,18 @@ pub async fn trial(
                 chain_of_thought: method == EvalMethod::VlmPlanCot,
             };
             let scene = input.scenario.map(|s| &s.scene);
-            let mut tools = Tools { demo: input.demo, execution: None, scene, symbolic: None };
+            let mut tools =
+                Tools { demo: input.demo, execution: None, scene, symbolic: None, observed: None };
             let context = Context::without_host(frames, input.demo, scene, None);
             let reply = provider.ask(&question, &mut tools, context).await;
             let plan = reply
                 .as_ref()
                 .map(|r| parse_direct_plan(&r.text, &input.task.actions))
                 .unwrap_or_default();
-            let mut outcome = judge(task, &plan, false, plan.is_empty() && reply.is_ok());
-            outcome.found = !plan.is_empty() && outcome.failure.is_none();
+            // An empty plan block says the task needs no step: trivial, as an empty plan.
+            let trivial =
+                plan.is_empty() && reply.as_ref().is_ok_and(|r| empty_plan_block(&r.text));
+            let mut outcome = judge(task, &plan, trivial);
             let events = vec![Event::Asked { question, reply }];
             outcome.unanswered = declined(&events);
             TrialRun { outcome, events, record: None }
@@ -167,9 +196,9 @@ pub async fn trial(
                 _ => None,
             });
             let plan = record.result.plan.clone();
-            // As in the paper, a trivial (empty) plan counts as found: F includes T.
             let trivial = trivial.unwrap_or(false);
-            let mut outcome = judge(task, &plan, !plan.is_empty() || trivial, trivial);
+            let mut outcome = judge(task, &plan, trivial);
+            outcome.planned = Some(!plan.is_empty() || trivial);
             outcome.unanswered = declined(&record.events);
             TrialRun { outcome, events: Vec::new(), record: Some(record) }
         }
@@ -228,5 +257,19 @@ impl Score {
         let pct =
             |n: usize| if self.trials == 0 { 0.0 } else { 100.0 * n as f64 / self.trials as f64 };
         [pct(self.found), pct(self.trivial), pct(self.aligned)]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::empty_plan_block;
+
+    #[test]
+    fn only_an_empty_plan_block_is_a_trivial_direct_plan() {
+        assert!(empty_plan_block("Nothing to do.\n```plan\n```\n"));
+        assert!(empty_plan_block("```PLAN\n\n```"));
+        assert!(!empty_plan_block("```plan\n(move_to cup)\n```"));
+        assert!(!empty_plan_block("I cannot tell what to do."));
+        assert!(!empty_plan_block("```json\n{}\n```"));
     }
 }

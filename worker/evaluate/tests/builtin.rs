@@ -26,7 +26,7 @@ fn the_builtin_provider_does_every_task() {
         let record = at_once(&input, &provider, &Config::default()).unwrap();
         let id = task.id();
         assert!(record.result.stopped.is_none(), "{id}: {:?}", record.result.stopped);
-        let outcome = judge(&task, &record.result.plan, true, false);
+        let outcome = judge(&task, &record.result.plan, false);
         assert!(
             outcome.aligned,
             "{id}: plan {:?} fails: {:?} {:?}",

@@ -33,7 +33,7 @@ fn the_builtin_provider_does_new_tasks_from_their_demonstrations() {
             let input = Input::new(&demo, Some(&task.scenario));
             let provider = BuiltinProvider::oracle(annotations);
             let record = at_once(&input, &provider, &Config::default()).unwrap();
-            let o = judge(&task, &record.result.plan, true, false);
+            let o = judge(&task, &record.result.plan, false);
             report.push(format!("{id} seed {seed}: {} steps, C {}", o.plan.len(), o.aligned));
             if !o.aligned {
                 failures.push(format!(

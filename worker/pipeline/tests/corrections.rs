@@ -39,6 +39,10 @@ fn good() -> String {
 }
 
 const OK: &str = "{\"mismatches\": []}";
+/// A predicate table that judges nothing: no mismatch.
+const NO_ROWS: &str = "{\"atoms\": []}";
+/// A predicate table with one mismatch.
+const HOLDING_DIFFERS: &str = "{\"atoms\": [{\"atom\": \"(holding dipstick)\", \"when\": \"after\", \"demo\": false, \"execution\": true}]}";
 
 struct Fixture {
     task: grading::Task,
@@ -78,7 +82,7 @@ fn go(f: &Fixture, replies: Vec<(&str, String)>, config: &Config) -> (RunRecord,
 /// The replies of a clean run after the draft: initial state, plan vs task, five actions.
 fn clean_checks() -> Vec<(&'static str, String)> {
     let mut r = vec![("initial_state", OK.to_string()), ("plan_semantics", OK.to_string())];
-    r.extend((0..5).map(|_| ("evaluate_predicates", OK.to_string())));
+    r.extend((0..5).map(|_| ("evaluate_predicates", NO_ROWS.to_string())));
     r
 }
 
@@ -237,7 +241,7 @@ fn cross_check_mismatches_are_corrected() {
         ("correct", good()),
     ];
     let mut replies = replies;
-    replies.extend((0..5).map(|_| ("evaluate_predicates", OK.to_string())));
+    replies.extend((0..5).map(|_| ("evaluate_predicates", NO_ROWS.to_string())));
     let (r, left) = go(&f, replies, &Config::default());
     assert_eq!(left, 0);
     assert_eq!(corrections(&r), [Stage::InitialState, Stage::PlanSemantics]);
@@ -258,7 +262,7 @@ fn an_execution_failure_is_corrected_with_the_prefix_and_reason() {
         ("plan_semantics", OK.to_string()),
         ("correct", good()),
     ];
-    replies.extend((0..5).map(|_| ("evaluate_predicates", OK.to_string())));
+    replies.extend((0..5).map(|_| ("evaluate_predicates", NO_ROWS.to_string())));
     let (r, left) = go(&f, replies, &Config::default());
     assert_eq!(left, 0);
     assert_eq!(corrections(&r), [Stage::Execution]);
@@ -277,12 +281,8 @@ fn a_predicate_mismatch_is_corrected_and_ends_the_run() {
     let f = fixture();
     let mut replies =
         vec![("generate", good()), ("initial_state", OK.into()), ("plan_semantics", OK.into())];
-    replies.push(("evaluate_predicates", OK.into()));
-    replies.push((
-        "evaluate_predicates",
-        "{\"mismatches\": [\"(holding dipstick) after: true in execution, false in the demo\"]}"
-            .into(),
-    ));
+    replies.push(("evaluate_predicates", NO_ROWS.into()));
+    replies.push(("evaluate_predicates", HOLDING_DIFFERS.into()));
     replies.push(("correct", good()));
     // One question at a time, as the paper's loop: nothing is asked after the mismatch.
     let (r, left) = go(&f, replies, &Config { concurrency: 1, ..Config::default() });
@@ -349,15 +349,17 @@ fn spin<F: Future>(future: F) -> F::Output {
 #[test]
 fn predicate_evaluations_run_concurrently_bounded_and_in_step_order() {
     let f = fixture();
-    let mismatch =
-        "{\"mismatches\": [\"(holding dipstick) after: true in execution, false in the demo\"]}";
+    let mismatch = HOLDING_DIFFERS;
     for concurrency in [1, 2, 4, 8] {
         let mut replies =
             vec![("generate", good()), ("initial_state", OK.into()), ("plan_semantics", OK.into())];
         // Step 2 mismatches; with a batch of n, steps up to n are asked before it is read.
         let asked = concurrency.clamp(2, 5);
         for k in 1..=asked {
-            replies.push(("evaluate_predicates", if k == 2 { mismatch.into() } else { OK.into() }));
+            replies.push((
+                "evaluate_predicates",
+                if k == 2 { mismatch.into() } else { NO_ROWS.into() },
+            ));
         }
         replies.push(("correct", good()));
         let most = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));

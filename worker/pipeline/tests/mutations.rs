@@ -142,8 +142,13 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     assert!(provider.label().contains("simulated mistakes, seed 0"), "{}", provider.label());
     let scene = Some(&f.task.scenario.scene);
     let context = pipeline::Context::without_host(&NoFrames, &f.demo, scene, None);
-    let mut tools =
-        pipeline::checks::tools::Tools { demo: &f.demo, execution: None, scene, symbolic: None };
+    let mut tools = pipeline::checks::tools::Tools {
+        demo: &f.demo,
+        execution: None,
+        scene,
+        symbolic: None,
+        observed: None,
+    };
     let mut ask = |q: &Question| block_on(provider.ask(q, &mut tools, context)).unwrap().text;
     let draft = ask(&Question::Generate {
         task: task_text(&f),
@@ -199,6 +204,7 @@ fn a_seed_chooses_among_the_operators_that_apply() {
             execution: None,
             scene,
             symbolic: None,
+            observed: None,
         };
         let draft = block_on(provider.ask(&generate, &mut tools, context)).unwrap().text;
         let m = provider.injected();

@@ -47,6 +47,7 @@ fn prompts_carry_frames_and_predicates_use_the_tools() {
     let n = d.frame_samples.len();
     let demo = d.finish(vec![png.clone(); n]).unwrap().demo;
     let ok = "{\"mismatches\": []}";
+    let no_rows = "{\"atoms\": []}";
     let tool_call = ScriptedClient::response(
         Message::new(
             Role::Assistant,
@@ -63,9 +64,9 @@ fn prompts_carry_frames_and_predicates_use_the_tools() {
         text(ok),
         text(ok),
         Ok(tool_call),
-        text(ok),
+        text(no_rows),
     ];
-    replies.extend((0..4).map(|_| text(ok)));
+    replies.extend((0..4).map(|_| text(no_rows)));
     let client = ScriptedClient::new(replies);
     let provider =
         VlmProvider::new(client, "openai/gpt-4o", "openai/gpt-4o (scripted client: test data)");
@@ -175,4 +176,80 @@ fn a_failing_model_is_a_recorded_error() {
         _ => None,
     });
     assert!(err.unwrap().starts_with("the model failed: "), "the error is kept");
+}
+
+#[test]
+fn the_temporal_tool_reports_what_earlier_steps_observed_on_each_side() {
+    let task = grading::builtin_task("check-oil").unwrap();
+    let rec = record::record(&task, 0, &Style::human()).unwrap();
+    let d = record::draft(&task, &rec, 1.0);
+    let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
+    let n = d.frame_samples.len();
+    let demo = d.finish(vec![png.clone(); n]).unwrap().demo;
+    let ok = "{\"mismatches\": []}";
+    // Step 1's table: `(inspected dipstick)` judged false on both sides, and an extra row the
+    // model added (kept, and observed as any other).
+    let step1 = "{\"atoms\": [{\"atom\": \"(not (inspected dipstick))\", \"when\": \"after\", \"demo\": true, \"execution\": true}, {\"atom\": \"(hand-empty)\", \"when\": \"after\", \"demo\": true, \"execution\": null}]}";
+    let ask = |atom: &str, step: u64| {
+        ScriptedClient::response(
+            Message::new(
+                Role::Assistant,
+                vec![Part::ToolCall {
+                    id: format!("t{step}"),
+                    name: "temporal".into(),
+                    arguments: serde_json::json!({"atom": atom, "step": step}),
+                }],
+            ),
+            StopReason::ToolUse,
+        )
+    };
+    let mut replies = vec![
+        text(&format!("```pddl\n{DOMAIN}\n```\n```pddl\n{PROBLEM}\n```")),
+        text(ok),
+        text(ok),
+        text(step1),
+        Ok(ask("(inspected dipstick)", 1)),
+        text("{\"atoms\": []}"),
+        Ok(ask("(inspected dipstick)", 0)),
+        text("{\"atoms\": []}"),
+    ];
+    replies.extend((0..2).map(|_| text("{\"atoms\": []}")));
+    let client = ScriptedClient::new(replies);
+    let provider =
+        VlmProvider::new(client, "openai/gpt-4o", "openai/gpt-4o (scripted client: test data)");
+    let input = Input::new(&demo, Some(&task.scenario));
+    let config = Config { method: Method::PddlArt, concurrency: 1, ..Config::default() };
+    let r =
+        block_on(run(&input, &provider, &Frames(png), &config, &CancelToken::new(), &mut |_| {}));
+    assert_eq!(r.result.plan.len(), 5, "{:?}", r.result);
+    let results: Vec<serde_json::Value> = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Asked { reply: Ok(reply), .. } => Some(reply.tool_calls.clone()),
+            _ => None,
+        })
+        .flatten()
+        .map(|c| c.result.unwrap())
+        .collect();
+    // After step 1: what step 1's table observed, on each side.
+    assert_eq!(results[0]["demo"], serde_json::json!({"value": false, "observed": "after step 1"}));
+    assert_eq!(results[0]["execution"], results[0]["demo"]);
+    assert_eq!(results[0]["initial_state"], false);
+    // The initial state: nothing observed yet; the problem's `:init` only.
+    assert_eq!(results[1]["demo"], serde_json::Value::Null);
+    assert_eq!(results[1]["initial_state"], false);
+    // The table is in the record, the asked rows first, an unanswered row not judged.
+    let tables: Vec<&Vec<pipeline::checks::predicate_table::AtomRow>> = r
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            Event::Verdict { table, step: Some(_), .. } => Some(table),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(tables.len(), 5);
+    let hand = tables[0].iter().find(|row| row.atom == "(hand-empty)").unwrap();
+    assert_eq!((hand.demo, hand.execution), (Some(true), None));
+    assert!(tables[1].iter().all(|row| row.demo.is_none() && row.reason == "not in the reply"));
 }

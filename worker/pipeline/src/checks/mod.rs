@@ -7,6 +7,7 @@ pub mod cross_validation;
 pub mod execution;
 pub mod feasibility;
 pub mod feedback;
+pub mod predicate_table;
 pub mod symbolic;
 pub mod syntax;
 pub mod tools;

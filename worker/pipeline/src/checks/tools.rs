@@ -1,6 +1,8 @@
 //! PredicateEvalVLM's tools: the proximity inspection tool (distance, contact and relative
 //! position of two entities at a keyframe, against a threshold the model chooses) and the
-//! temporal tool (the most recent truth value of a grounded atom up to a plan step).
+//! temporal tool (the most recent observed truth value of a grounded atom up to a plan step,
+//! on the demonstration and on the execution, from the predicate tables of the steps
+//! evaluated before).
 
 use serde_json::{Value, json};
 use vlm::{ToolSet, ToolSpec};
@@ -10,6 +12,7 @@ use scene::{PlaceKind, SceneSpec};
 use sim::Execution;
 use sim::geometry::ToPose;
 
+use crate::checks::predicate_table::{Observations, Seen};
 use crate::checks::symbolic::Symbolic;
 use crate::question::FrameRef;
 
@@ -36,7 +39,7 @@ pub fn specs() -> Vec<ToolSpec> {
         ),
         ToolSpec::new(
             TEMPORAL,
-            "The most recent truth value of a grounded atom, e.g. \"(inspected dipstick)\", after plan step `step` (0 = the initial state), and which step last changed it.",
+            "The most recent observed truth value of a grounded atom, e.g. \"(holding cup)\", in the state after plan step `step` (0 = the initial state): on the demonstration and on the execution, as the predicate evaluation of earlier steps recorded it (null: not observed up to then), and its value in the problem's :init.",
             json!({
                 "type": "object",
                 "properties": {
@@ -57,8 +60,10 @@ pub struct Tools<'a> {
     pub execution: Option<&'a Execution>,
     /// The scene (places), if known.
     pub scene: Option<&'a SceneSpec>,
-    /// The plan's symbolic trajectory.
+    /// The plan's symbolic trajectory (the temporal tool reads its initial state).
     pub symbolic: Option<&'a Symbolic>,
+    /// The predicate tables of the steps evaluated so far (the temporal tool's answers).
+    pub observed: Option<&'a Observations>,
 }
 
 impl Tools<'_> {
@@ -137,15 +142,26 @@ impl Tools<'_> {
         let step =
             args.get("step").and_then(Value::as_u64).ok_or("`step` must be a whole number")?
                 as usize;
-        let sym = self.symbolic.ok_or("there is no plan yet")?;
-        match sym.value_at(atom, step) {
-            Some((value, set_by)) => Ok(
-                json!({ "atom": atom, "step": step, "value": value, "last_changed_by_step": set_by }),
-            ),
-            None => Err(format!(
-                "`{atom}` is not an atom of the grounded task (static, unreachable or misspelt)"
-            )),
+        let (demo, execution) = self.observed.map(|o| o.latest(atom, step)).unwrap_or((None, None));
+        let initially = self.symbolic.and_then(|s| s.value_at(atom, 0)).map(|(v, _)| v);
+        if demo.is_none() && execution.is_none() && initially.is_none() {
+            return Err(format!(
+                "`{atom}` was not observed up to step {step} and is not an atom of the problem's initial state (static, unreachable or misspelt)"
+            ));
         }
+        let side = |s: Option<Seen>| match s {
+            Some(s) => {
+                json!({ "value": s.value, "observed": format!("{} step {}", s.when.word(), s.step) })
+            }
+            None => Value::Null,
+        };
+        Ok(json!({
+            "atom": atom,
+            "step": step,
+            "demo": side(demo),
+            "execution": side(execution),
+            "initial_state": initially,
+        }))
     }
 }
 

@@ -19,6 +19,7 @@ use demo::{Annotations, Demo};
 use pddl::{GroundAtom, Literal};
 use vlm::{BoxFuture, ToolSet};
 
+use crate::checks::predicate_table::{self, When};
 use crate::providers::{Context, Provider, ProviderError, Reply};
 use crate::question::{FrameRef, Question};
 
@@ -296,6 +297,9 @@ pub fn execution_as_demo(
     (Demo { meta, trajectory, frames: Vec::new() }, Annotations { steps: steps.collect() })
 }
 
+/// Why the built-in provider leaves an atom of a predicate table not judged.
+pub const NOT_GEOMETRIC: &str = "not a predicate of the built-in provider's geometric vocabulary: it judges only what the trajectories show";
+
 /// Why the built-in provider does not answer the chain-of-thought baseline.
 pub const COT_DECLINED: &str = "the chain-of-thought baseline is a language model reasoning over the task before it plans; the built-in provider has no model to reason with (n/a offline): run it with a model provider";
 
@@ -357,27 +361,19 @@ impl BuiltinProvider {
                 let value = |states: &[induce::State], f: &FrameRef, atom: &GroundAtom| {
                     states.get(sample_of(f)).map(|s| s.holds_atom(atom))
                 };
-                let mut mismatches = Vec::new();
-                for (atoms, when, k) in [(preconditions, "before", 0), (effects, "after", 1)] {
-                    for atom in atoms {
-                        let Some(literal) = geometric(atom) else { continue };
-                        let (d, e) = (
-                            value(&demo_states, &demo[k], &literal.atom),
-                            value(&exec_states, &execution[k], &literal.atom),
-                        );
-                        if let (Some(d), Some(e)) = (d, e)
-                            && d != e
-                        {
-                            let negated = !literal.positive;
-                            mismatches.push(format!(
-                                "{literal} {when}: {} in the execution, {} in the demonstration",
-                                e != negated,
-                                d != negated
-                            ));
-                        }
-                    }
+                // One row per asked atom: the geometric ones evaluated on both trajectories,
+                // the others (memory, or unknown to the vocabulary) left not judged.
+                let mut rows = predicate_table::blank(preconditions, effects);
+                for row in &mut rows {
+                    let Some(atom) = geometric(&row.atom).map(|l| l.atom) else {
+                        row.reason = NOT_GEOMETRIC.into();
+                        continue;
+                    };
+                    let k = usize::from(row.when == When::After);
+                    row.demo = value(&demo_states, &demo[k], &atom);
+                    row.execution = value(&exec_states, &execution[k], &atom);
                 }
-                Ok(verdict(&mismatches))
+                Ok(predicate_table::table_reply(&rows))
             }
         }
     }

@@ -5,6 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::checks::execution::ExecutionReport;
 use crate::checks::feasibility::FeasibilityReport;
+use crate::checks::predicate_table::AtomRow;
 use crate::checks::syntax::SyntaxReport;
 use crate::providers::{ProviderError, Reply};
 use crate::question::Question;
@@ -60,8 +61,12 @@ pub enum Event {
         /// The plan step it concerns (cross-validation), from 1.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         step: Option<usize>,
-        /// The mismatches (none: the check passed).
+        /// The mismatches (none: the check passed); for predicates, computed from `table`.
         mismatches: Vec<String>,
+        /// Predicate evaluation's table: each atom's value on the demonstration and on the
+        /// execution (empty for the other checks).
+        #[serde(default, skip_serializing_if = "Vec::is_empty")]
+        table: Vec<AtomRow>,
     },
     /// The plan was executed.
     Executed {

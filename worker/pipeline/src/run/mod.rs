@@ -13,6 +13,7 @@ use demo::Demo;
 use vlm::ToolSet;
 
 use crate::checks::feedback::Feedback;
+use crate::checks::predicate_table::Observations;
 use crate::checks::symbolic::{Symbolic, SymbolicError};
 use crate::checks::tools::Tools;
 use crate::checks::{feasibility, syntax};
@@ -120,6 +121,8 @@ struct Runner<'a, 'b> {
     /// The latest plan's symbolic trajectory, or why it could not be built (`None`: no
     /// plan yet).
     symbolic: Option<Result<Symbolic, SymbolicError>>,
+    /// The predicate tables of the current cross-validation pass (the temporal tool's).
+    observed: Observations,
     /// The stage running now (the last one started).
     current: Option<Stage>,
 }
@@ -161,6 +164,7 @@ pub async fn run_pausing(
         plan: Vec::new(),
         execution: None,
         symbolic: None,
+        observed: Observations::default(),
         current: None,
     };
     let (stopped, model_failure) = match r.all().await {
@@ -275,6 +279,7 @@ impl Runner<'_, '_> {
                     execution: self.execution.as_ref(),
                     scene,
                     symbolic: self.symbolic.as_ref().and_then(|s| s.as_ref().ok()),
+                    observed: Some(&self.observed),
                 })
                 .collect();
             let context = self.context();

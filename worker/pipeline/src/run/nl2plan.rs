@@ -168,6 +168,7 @@ impl Runner<'_, '_> {
                 version: 0,
                 step: None,
                 mismatches: issues.clone(),
+                table: Vec::new(),
             });
             if issues.is_empty() {
                 return Ok(value);

@@ -90,6 +90,7 @@ impl Runner<'_, '_> {
                 version,
                 step: None,
                 mismatches: mismatches.clone(),
+                table: Vec::new(),
             });
             if mismatches.is_empty() {
                 self.finished(stage, true, "");

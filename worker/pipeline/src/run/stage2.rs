@@ -7,8 +7,8 @@ use super::{Runner, Stop};
 use crate::checks::cross_validation;
 use crate::checks::execution;
 use crate::checks::feedback::Feedback;
+use crate::checks::predicate_table;
 use crate::question::Question;
-use crate::reply::extract_verdict;
 use crate::run::event::Event;
 use crate::run::stage::Stage;
 
@@ -107,6 +107,8 @@ impl Runner<'_, '_> {
         else {
             return Ok(()); // Excluded by `cross_validation_blocked`.
         };
+        // The temporal tool reports what this pass observes, step by step.
+        self.observed = Default::default();
         let segments = match self.align(&task.scene, run).await? {
             Ok(segments) => {
                 cross_validation::questions(&self.input.task, self.input.demo, segments, sym)
@@ -148,27 +150,33 @@ impl Runner<'_, '_> {
             for ((k, question), text) in batch.into_iter().zip(answers) {
                 let step = k + 1;
                 let version = self.version();
-                let verdict = match text.as_deref().map(extract_verdict) {
+                let Question::EvaluatePredicates { preconditions, effects, .. } = &question else {
+                    continue;
+                };
+                let table = match text.as_deref().map(predicate_table::extract_table) {
                     None => Err("the model did not answer".to_string()),
                     Some(Err(e)) => {
                         self.emit(Event::UnusableReply { reason: e.to_string() });
-                        Err(format!("unusable verdict: {e}"))
+                        Err(format!("unusable table: {e}"))
                     }
-                    Some(Ok(v)) => Ok(v.mismatches),
+                    Some(Ok(rows)) => Ok(predicate_table::complete(rows, preconditions, effects)),
                 };
-                let mismatches = match verdict {
-                    Ok(m) => m,
+                let table = match table {
+                    Ok(t) => t,
                     Err(reason) => {
                         self.emit(Event::NotChecked { stage, step, version, reason });
                         unchecked.push(step);
                         continue;
                     }
                 };
+                let mismatches = predicate_table::mismatches(&table);
+                self.observed.add(step, &table);
                 self.emit(Event::Verdict {
                     stage,
                     version,
                     step: Some(step),
                     mismatches: mismatches.clone(),
+                    table,
                 });
                 if mismatches.is_empty() {
                     continue;
