@@ -211,6 +211,14 @@ const AMBIGUOUS_FACTOR: f64 = 2.0;
 /// At most this many candidates are looked ahead from.
 const LOOKAHEAD: usize = 3;
 
+/// After one step in a fork: the fork, and the candidates ranked there from where the step's
+/// match ended (`None`: the demonstration is still after it), to be reused when the step is
+/// taken.
+struct Fork {
+    world: World,
+    ranked: Option<(usize, Ranked)>,
+}
+
 /// The cost per sample of `first` followed by the best step after it, tried in a fork of
 /// `world` (`first`'s own cost when the demonstration is still after it, or when nothing
 /// fits after it, doubled), and the fork after `first`.
@@ -220,7 +228,7 @@ fn with_next(
     candidates: &[Step],
     samples: &[Sample],
     weights: &Weights,
-) -> (f64, Option<World>) {
+) -> (f64, Option<Fork>) {
     let (fit, step) = first;
     let mut fork = world.fork();
     let mut stepper = Stepper::resume(&mut fork);
@@ -228,35 +236,40 @@ fn with_next(
         return (f64::INFINITY, None);
     }
     let from = fit.end.max(fit.start + 1);
-    let score = if still_from(samples, from, weights) {
-        fit.cost_per_sample
-    } else {
-        match ranked(&stepper, candidates, samples, from, weights).first() {
-            Some((next, _)) => {
-                (fit.cost_per_sample * fit.samples + next.cost_per_sample * next.samples)
-                    / (fit.samples + next.samples)
-            }
-            None => 2.0 * fit.cost_per_sample,
+    if still_from(samples, from, weights) {
+        return (fit.cost_per_sample, Some(Fork { world: fork, ranked: None }));
+    }
+    let next = ranked(&stepper, candidates, samples, from, weights);
+    let score = match next.first() {
+        Some((n, _)) => {
+            (fit.cost_per_sample * fit.samples + n.cost_per_sample * n.samples)
+                / (fit.samples + n.samples)
         }
+        None => 2.0 * fit.cost_per_sample,
     };
-    (score, Some(fork))
+    (score, Some(Fork { world: fork, ranked: Some((from, next)) }))
 }
 
 /// Candidates (indices into the candidate list) with their fits, best first.
 type Ranked = Vec<(Fit, usize)>;
 
-/// The candidates ranked in `world`'s state (see [`ranked`]), close calls decided by how
-/// well the demonstration goes on after each (see [`with_next`]), with the forks in which
-/// the close calls' steps were run.
+/// The candidates ranked in `world`'s state (see [`ranked`]; `known`, when a lookahead
+/// ranked them in this state already), close calls decided by how well the demonstration
+/// goes on after each (see [`with_next`]), with the forks in which the close calls' steps
+/// were run.
 fn choose(
     world: &mut World,
+    known: Option<Ranked>,
     candidates: &[Step],
     samples: &[Sample],
     from: usize,
     weights: &Weights,
-) -> (Ranked, Vec<(usize, World)>) {
+) -> (Ranked, Vec<(usize, Fork)>) {
     let stepper = Stepper::resume(world);
-    let mut ranked = ranked(&stepper, candidates, samples, from, weights);
+    let mut ranked = match known {
+        Some(r) => r,
+        None => ranked(&stepper, candidates, samples, from, weights),
+    };
     let mut forks = Vec::new();
     let Some(best) = ranked.first().map(|(f, _)| f.cost_per_sample) else { return (ranked, forks) };
     let close = ranked
@@ -271,7 +284,7 @@ fn choose(
     for (k, (f, c)) in ranked.iter().take(close).enumerate() {
         let (score, fork) =
             with_next(stepper.world(), (f, &candidates[*c]), candidates, samples, weights);
-        forks.extend(fork.map(|w| (*c, w)));
+        forks.extend(fork.map(|f| (*c, f)));
         scored.push((score, k));
     }
     scored.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -306,6 +319,9 @@ pub struct Recognizer {
     backtracks: usize,
     /// Candidates ranked at the current state, when a backtrack has ranked them already.
     pending: Option<Vec<(Fit, usize)>>,
+    /// Candidates ranked at the current state from a sample, when the lookahead that chose
+    /// the latest step ranked them there (they are ranked again only from elsewhere).
+    known: Option<(usize, Ranked)>,
     done: bool,
 }
 
@@ -338,6 +354,7 @@ impl Recognizer {
             checkpoint: None,
             backtracks: 0,
             pending: None,
+            known: None,
             done: false,
         })
     }
@@ -356,9 +373,10 @@ impl Recognizer {
         }
         let (samples, candidates, weights, from) =
             (&self.samples, &self.candidates, &self.weights, self.from);
+        let known = self.known.take().filter(|(at, _)| *at == from).map(|(_, r)| r);
         let (mut ranked, forks) = match self.pending.take() {
             Some(r) => (r, Vec::new()),
-            None => choose(&mut self.world, candidates, samples, from, weights),
+            None => choose(&mut self.world, known, candidates, samples, from, weights),
         };
         let dead_end = match ranked.first() {
             None => Some(format!(
@@ -393,7 +411,10 @@ impl Recognizer {
         let step = &self.candidates[chosen];
         // The lookahead ran the chosen step in a fork already: go on from there.
         let after = match forks.into_iter().find(|(c, _)| *c == chosen) {
-            Some((_, w)) => w,
+            Some((_, fork)) => {
+                self.known = fork.ranked;
+                fork.world
+            }
             None => {
                 let mut w = self.world.fork();
                 let mut stepper = Stepper::resume(&mut w);
