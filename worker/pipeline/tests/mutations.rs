@@ -13,6 +13,7 @@ use std::task::{Context as TaskContext, Poll, Waker};
 
 use demo::{Annotations, Demo, DemoFile};
 use pipeline::mistakes::mutation::{self, Operator};
+use pipeline::mistakes::repair;
 use pipeline::reply::extract_pddl;
 use pipeline::{
     CancelToken, Config, Input, MistakesProvider, NoFrames, PddlPair, Provider, Question,
@@ -161,7 +162,7 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     );
     let mutated = extract_pddl(&draft, None).unwrap();
     assert_ne!(mutated, f.induced);
-    let m = provider.pending().pop().unwrap();
+    let m = provider.injected().pop().unwrap();
     let correct = |check, feedback: String| Question::Correct {
         task: task_text(&f),
         check,
@@ -170,22 +171,25 @@ fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
         feedback: pipeline::Feedback::Recorded(feedback),
         frames: Vec::new(),
     };
-    // Feedback that does not point at the mistake: the files come back unchanged.
-    let reply = ask(&correct(Stage::Feasibility, "The planner returned the empty plan.".into()));
+    // Feedback that names nothing in the files: they come back unchanged.
+    let reply = ask(&correct(Stage::Execution, "The robot stopped.".into()));
     assert!(
-        reply.starts_with(
-            "Simulated correction: nothing in the planning feasibility check feedback"
-        ),
+        reply.starts_with("Simulated correction: the execution check feedback names no part"),
         "{reply}"
     );
     assert_eq!(extract_pddl(&reply, None).unwrap(), mutated);
-    // The checker's own report names the misspelt predicate: the mistake is undone exactly.
+    // Feedback that names a part the mistake is not in: derived again, it is as it was.
+    let reply = ask(&correct(Stage::Feasibility, "The planner returned the empty plan.".into()));
+    assert!(reply.contains("the `:goal` section; derived again"), "{reply}");
+    assert_eq!(extract_pddl(&reply, None).unwrap(), mutated);
+    // The checker's report points into the action with the misspelt predicate: that action
+    // is derived again from the demonstration, which is the whole repair.
     let report = pipeline::checks::syntax::check(&mutated);
     assert!(!report.ok);
     let reply = ask(&correct(Stage::Syntax, report.rendered.clone()));
-    assert!(reply.contains("names the undeclared predicate"), "{reply}");
+    let action = m.action.clone().unwrap();
+    assert!(reply.contains(&format!("derived the action `{action}` again")), "{reply}");
     assert_eq!(extract_pddl(&reply, None).unwrap(), f.induced);
-    assert!(provider.pending().is_empty());
     assert_eq!(provider.injected(), [m]);
 }
 
@@ -224,11 +228,93 @@ fn a_seed_chooses_among_the_operators_that_apply() {
 
 /// One cell of the study.
 struct Cell {
+    /// The check that asked for the first correction.
     caught: Option<Stage>,
+    /// Whether that correction's feedback names the part the mistake is in.
+    localised: bool,
+    /// Whether the final files are the clean draft again (the mistake derived away).
     repaired: bool,
-    /// Whether the provider undid its mistake (from the feedback).
-    undone: bool,
+    /// Whether the final plan meets the task's success criteria (C after repair).
+    aligned: bool,
     description: String,
+}
+
+/// The first correction's feedback and the files it was asked about.
+fn first_correction(r: &RunRecord) -> Option<(Stage, String, PddlPair)> {
+    r.events.iter().find_map(|e| match e {
+        Event::Asked {
+            question: Question::Correct { check, domain, problem, feedback, .. },
+            ..
+        } => Some((
+            *check,
+            feedback.text(),
+            PddlPair { domain: domain.clone(), problem: problem.clone() },
+        )),
+        _ => None,
+    })
+}
+
+/// Whether `named` (what a feedback names) covers where `m` changed `mutated`.
+fn covers(named: &repair::Named, m: &mutation::Mutation, mutated: &PddlPair) -> bool {
+    m.edits.iter().all(|e| {
+        let text = match e.file {
+            mutation::FileKind::Domain => &mutated.domain,
+            mutation::FileKind::Problem => &mutated.problem,
+        };
+        let at = e.at.min(text.len().saturating_sub(1));
+        let part = repair::parts(text).into_iter().find(|(_, span)| span.contains(&at));
+        let atoms = m.atoms.iter().chain(m.introduced.iter()).map(|a| a.to_ascii_lowercase());
+        let atom_named = atoms
+            .map(|a| a.split_whitespace().collect::<Vec<_>>().join(" "))
+            .any(|a| named.init_atoms.contains(&a));
+        named.parts.contains(&repair::Part::File(e.file))
+            || part.is_some_and(|(p, _)| named.parts.contains(&p))
+            || (m.operator.name().contains("init") && atom_named)
+    })
+}
+
+/// `files` up to layout and the order of the initial-state atoms: the domain's and the
+/// problem's tokens, the `:init` section's atoms as a set.
+fn canonical(files: &PddlPair) -> (Vec<String>, Vec<String>, std::collections::BTreeSet<String>) {
+    let tokens = |t: &str| -> Vec<String> {
+        t.replace('(', " ( ")
+            .replace(')', " ) ")
+            .split_whitespace()
+            .map(str::to_lowercase)
+            .collect()
+    };
+    let mut problem = files.problem.clone();
+    let mut init = std::collections::BTreeSet::new();
+    if let Some((_, span)) = repair::parts(&files.problem)
+        .into_iter()
+        .find(|(p, _)| *p == repair::Part::Section(":init".into()))
+    {
+        let body = &files.problem[span.clone()];
+        for atom in body.split('(').skip(2) {
+            let atom = atom.split(')').next().unwrap_or("");
+            init.insert(atom.split_whitespace().collect::<Vec<_>>().join(" ").to_lowercase());
+        }
+        problem.replace_range(span, "(:init)");
+    }
+    (tokens(&files.domain), tokens(&problem), init)
+}
+
+/// Per mistake kind or check: cells, detected, localised, repaired, C.
+#[derive(Default)]
+struct Tally([usize; 5]);
+
+impl Tally {
+    fn add(&mut self, c: &Cell) {
+        let flags = [true, c.caught.is_some(), c.localised, c.repaired, c.aligned];
+        for (n, f) in self.0.iter_mut().zip(flags) {
+            *n += usize::from(f);
+        }
+    }
+
+    fn row(&self, name: &str) -> String {
+        let [n, d, l, r, c] = self.0;
+        format!("| {name} | {n} | {d} | {l} | {r} | {c} |\n")
+    }
 }
 
 #[test]
@@ -248,22 +334,31 @@ fn mutation_study() {
                         let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                         let Some(&(t, o)) = jobs.get(k) else { return out };
                         let (f, op) = (&fixtures[t], Operator::ALL[o]);
-                        let cell = mutation::apply(op, &f.induced, 0).map(|_| {
+                        let cell = mutation::apply(op, &f.induced, 0).map(|(mutated, m)| {
                             let provider =
                                 MistakesProvider::with_operator(0, op, f.annotations.clone());
                             let r = go(f, &provider);
                             assert!(r.provider.contains("simulated mistakes"));
-                            let description = provider
-                                .injected()
-                                .first()
-                                .map(|m| m.description.clone())
-                                .unwrap_or_default();
-                            let undone = provider.pending().is_empty();
+                            assert_eq!(provider.injected(), std::slice::from_ref(&m));
+                            let first = first_correction(&r);
+                            let localised = first.as_ref().is_some_and(|(check, text, files)| {
+                                *files == mutated
+                                    && covers(
+                                        &repair::localise(*check, text, files, &f.induced),
+                                        &m,
+                                        &mutated,
+                                    )
+                            });
                             Cell {
                                 caught: caught_by(&r),
-                                repaired: repaired(f, &r),
-                                undone,
-                                description,
+                                localised,
+                                repaired: r
+                                    .result
+                                    .files
+                                    .as_ref()
+                                    .is_some_and(|x| canonical(x) == canonical(&f.induced)),
+                                aligned: repaired(f, &r),
+                                description: m.description,
                             }
                         });
                         out.push((t, o, cell));
@@ -281,20 +376,44 @@ fn mutation_study() {
     let ids: Vec<&str> = fixtures.iter().map(|f| f.task.id()).collect();
     let mut table =
         format!("| operator | {} |\n|---|{}\n", ids.join(" | "), "---|".repeat(ids.len()));
+    let flag = |b: bool, yes: &'static str| if b { yes } else { "-" };
     for (i, op) in Operator::ALL.iter().enumerate() {
         let cells: Vec<String> = columns
             .iter()
             .map(|col| match &col[i] {
                 None => "n/a".to_string(),
-                Some(c) => {
-                    format!("{}, {}", stage(c.caught), if c.repaired { "yes" } else { "no" })
-                }
+                Some(c) => format!(
+                    "{} {}{}{}",
+                    stage(c.caught),
+                    flag(c.localised, "L"),
+                    flag(c.repaired, "R"),
+                    flag(c.aligned, "C")
+                ),
             })
             .collect();
         table.push_str(&format!("| {op} | {} |\n", cells.join(" | ")));
     }
+    let header = "| {} | runs | detected | localised | repaired | C after repair |\n|---|---|---|---|---|---|\n";
+    let mut by_kind = header.replace("{}", "mistake kind");
+    for (i, op) in Operator::ALL.iter().enumerate() {
+        let mut t = Tally::default();
+        columns.iter().filter_map(|col| col[i].as_ref()).for_each(|c| t.add(c));
+        by_kind.push_str(&t.row(op.name()));
+    }
+    let mut by_check = header.replace("{}", "first correcting check");
+    let mut checks: Vec<Option<Stage>> = Vec::new();
+    for c in columns.iter().flatten().flatten() {
+        if !checks.contains(&c.caught) {
+            checks.push(c.caught);
+        }
+    }
+    for check in checks {
+        let mut t = Tally::default();
+        columns.iter().flatten().flatten().filter(|c| c.caught == check).for_each(|c| t.add(c));
+        by_check.push_str(&t.row(stage(check)));
+    }
     eprintln!(
-        "\nMutation study (caught by the first correcting check; repaired = the final plan meets the task's success criteria):\n{table}"
+        "\nMutation study (per task: the check that asked for the first correction; L = its feedback names the part the mistake is in, R = the final files are the clean draft again (up to layout and the order of :init), C = the final plan meets the task's success criteria):\n{table}\nBy mistake kind:\n{by_kind}\nBy check:\n{by_check}"
     );
     for (f, col) in fixtures.iter().zip(&columns) {
         for (op, cell) in Operator::ALL.iter().zip(col) {
@@ -308,22 +427,34 @@ fn mutation_study() {
         for (op, cell) in Operator::ALL.iter().zip(col) {
             let Some(c) = cell else { continue };
             let what = format!(
-                "{id} / {op}: {} (caught by {}, repaired {})",
+                "{id} / {op}: {} (caught by {}, localised {}, repaired {}, C {})",
                 c.description,
                 stage(c.caught),
-                c.repaired
+                c.localised,
+                c.repaired,
+                c.aligned
             );
             match op {
                 Operator::SyntaxSlip | Operator::UndeclaredPredicate | Operator::WrongArity => {
                     assert_eq!(c.caught, Some(Stage::Syntax), "{what}");
+                    // A diagnostic points at where it is: always localised and repaired.
+                    assert!(c.localised && c.repaired, "{what}");
                 }
                 Operator::TrivialGoal => assert_eq!(c.caught, Some(Stage::Feasibility), "{what}"),
                 _ => {}
             }
-            // Whatever is caught is undone from the feedback, and a mistake no check catches
-            // is one the plan does not suffer from: every final plan does the task.
-            assert_eq!(c.undone, c.caught.is_some(), "{what}");
-            assert!(c.repaired, "{what}");
+            // Feedback that names the part is enough to repair it from the demonstration,
+            // and a repaired draft is the clean one, which does the task.
+            if c.localised {
+                assert!(c.repaired, "{what}");
+            }
+            if c.repaired {
+                assert!(c.aligned, "{what}");
+            }
+            // A mistake no check catches is one the plan does not suffer from.
+            if c.caught.is_none() {
+                assert!(c.aligned, "{what}");
+            }
         }
     }
 }

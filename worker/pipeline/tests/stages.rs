@@ -79,13 +79,29 @@ fn check_all(tasks: &[grading::Task]) -> (Vec<String>, Vec<String>) {
         let demo::DemoFile { demo, annotations } =
             record::record_without_images(task, 0, &record::Style::human(), 5.0).unwrap();
         let input = Input::new(&demo, Some(&task.scenario));
+        let mut full_mistake_runs = 0;
         for (name, provider) in &providers(&annotations) {
             let record = at_once(&input, provider.as_ref(), &Config::default()).unwrap();
             let id = task.id();
+            // A simulated mistake the feedback does not localise is not repaired, and the
+            // run may stop at the check that found it: that is what the mode measures.
+            if name.starts_with("builtin-mistakes")
+                && let Some(why) = &record.result.stopped
+            {
+                report.push(format!("{id} ({name}): stopped, the mistake not repaired: {why}"));
+                continue;
+            }
             match cross_validated_steps(&record) {
-                Ok(n) => report.push(format!("{id} ({name}): {n} steps cross-validated")),
+                Ok(n) => {
+                    full_mistake_runs += usize::from(name.starts_with("builtin-mistakes"));
+                    report.push(format!("{id} ({name}): {n} steps cross-validated"));
+                }
                 Err(e) => failures.push(format!("{id} ({name}): {e}")),
             }
+        }
+        if full_mistake_runs == 0 {
+            failures
+                .push(format!("{}: no simulated-mistakes run went through every stage", task.id()));
         }
     }
     (report, failures)

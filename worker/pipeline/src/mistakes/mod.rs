@@ -1,14 +1,17 @@
 //! The built-in provider's simulated-mistakes mode: its first draft carries one seeded
 //! VLM-typical mistake ([`crate::mistakes::mutation`]; a direct plan, one of [`crate::mistakes::plan_mistakes`],
-//! which no loop corrects), and it repairs the mistake only when the
-//! pipeline's feedback points at it (a diagnostic naming the misspelt predicate, the
-//! planner's verdict, the failed step, the mismatching atoms); otherwise its "correction"
-//! returns the files unchanged, as a model that misreads the feedback would. Every output
-//! says it is simulated: the label, and a sentence before the PDDL of every draft and
-//! correction, so the run record shows what was injected and what was undone.
+//! which no loop corrects). A correction sees what a model would, the current files, the
+//! feedback text and the demonstration, and keeps no copy of what the mistake removed: it
+//! derives again, from the demonstration, only the parts the feedback names
+//! ([`repair`]: the part a diagnostic points into, a named action or predicate, named
+//! initial-state atoms, the goal), and returns the files otherwise unchanged, so a repair
+//! succeeds exactly when the feedback localises the fault. Every output says it is
+//! simulated: the label, and a sentence before the PDDL of every draft and correction, so
+//! the run record shows what was injected and what was derived again.
 
 pub mod mutation;
 pub mod plan_mistakes;
+pub mod repair;
 
 use std::sync::{Mutex, PoisonError};
 
@@ -36,10 +39,9 @@ pub struct MistakesProvider {
 
 #[derive(Debug, Default)]
 struct State {
-    /// Every mutation injected, in order.
+    /// Every mutation injected, in order (for the label and the study; corrections do not
+    /// read it).
     injected: Vec<Mutation>,
-    /// Those not yet undone.
-    pending: Vec<Mutation>,
 }
 
 /// Whether `text` leaves a `(` open (`;` comments skipped).
@@ -93,11 +95,6 @@ impl MistakesProvider {
         self.state.lock().unwrap_or_else(PoisonError::into_inner).injected.clone()
     }
 
-    /// The injected mutations not yet undone.
-    pub fn pending(&self) -> Vec<Mutation> {
-        self.state.lock().unwrap_or_else(PoisonError::into_inner).pending.clone()
-    }
-
     /// Injects a mistake into the built-in draft `text`; the reply says which.
     fn draft(&self, text: &str) -> String {
         let Ok(files) = extract_pddl(text, None) else { return text.to_string() };
@@ -114,15 +111,13 @@ impl MistakesProvider {
             }
         };
         let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
-        state.pending.clear();
         match chosen {
             Some((mutated, m)) => {
                 let note = format!(
-                    "Simulated mistake (seed {seed}, `{}`): {}. The built-in provider made this draft wrong on purpose; it repairs it only if the pipeline's feedback points at the mistake.",
+                    "Simulated mistake (seed {seed}, `{}`): {}. The built-in provider made this draft wrong on purpose; it repairs only what the pipeline's feedback names, derived again from the demonstration.",
                     m.operator, m.description
                 );
-                state.injected.push(m.clone());
-                state.pending.push(m);
+                state.injected.push(m);
                 format!("{note}\n\n{}", fence(&mutated))
             }
             None => {
@@ -154,161 +149,35 @@ impl MistakesProvider {
         }
     }
 
-    /// A correction from `feedback` alone: the reply text, or `None` when no mistake is
-    /// pending (then the built-in provider answers).
-    fn correct(&self, check: Stage, files: &PddlPair, feedback: &str) -> Option<String> {
-        let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
-        if state.pending.is_empty() {
-            return None;
-        }
-        let found = state.pending.iter().position(|m| recognises(m, check, feedback).is_some());
-        let Some(k) = found else {
-            return Some(format!(
-                "Simulated correction: nothing in the {} feedback points at a mistake I recognise, so the files are returned unchanged.\n\n{}",
-                check.describe(),
+    /// A correction from `feedback` alone: the parts of `files` it names, derived again
+    /// from `reference` (the built-in provider's draft from the demonstration).
+    fn correct(check: Stage, files: &PddlPair, feedback: &str, reference: &PddlPair) -> String {
+        let named = repair::localise(check, feedback, files, reference);
+        let (repaired, done) = repair::rederive(files, reference, &named);
+        let what = check.describe();
+        if named.is_empty() {
+            format!(
+                "Simulated correction: the {what} feedback names no part of the files (no action, predicate, initial-state atom, goal or position), so they are returned unchanged.\n\n{}",
                 fence(files)
-            ));
-        };
-        let m = state.pending[k].clone();
-        let why = recognises(&m, check, feedback).unwrap_or_default();
-        match m.undo(files) {
-            Some(repaired) => {
-                state.pending.remove(k);
-                Some(format!(
-                    "Simulated correction: the {} feedback {why}; undid the injected mistake ({}).\n\n{}",
-                    check.describe(),
-                    m.description,
-                    fence(&repaired)
-                ))
-            }
-            None => Some(format!(
-                "Simulated correction: the {} feedback {why}, but the files changed since the mistake was made, so they are returned unchanged.\n\n{}",
-                check.describe(),
+            )
+        } else if done.is_empty() {
+            let parts: Vec<String> = named
+                .parts
+                .iter()
+                .map(ToString::to_string)
+                .chain(named.init_atoms.iter().map(|a| format!("the initial-state atom {a}")))
+                .collect();
+            format!(
+                "Simulated correction: the {what} feedback names {}; derived again from the demonstration they are as they were, so the files are returned unchanged.\n\n{}",
+                parts.join(", "),
                 fence(files)
-            )),
-        }
-    }
-}
-
-/// Whether `feedback` names `name` as PDDL or prose would: `(name ...`, `` `name` ``.
-fn names(feedback: &str, name: &str) -> bool {
-    let name = name.to_ascii_lowercase();
-    if name.is_empty() {
-        return false;
-    }
-    [format!("({name} "), format!("({name})"), format!("`{name}`")]
-        .iter()
-        .any(|p| feedback.contains(p.as_str()))
-}
-
-/// Whether `feedback` contains `atom` (one line, any case).
-fn contains_atom(feedback: &str, atom: &str) -> bool {
-    let atom = atom.split_whitespace().collect::<Vec<_>>().join(" ").to_ascii_lowercase();
-    !atom.is_empty() && feedback.contains(&atom)
-}
-
-/// Why `feedback` from `check` points at `m`, in words, or `None`.
-pub fn recognises(m: &Mutation, check: Stage, feedback: &str) -> Option<String> {
-    let f = feedback.to_ascii_lowercase();
-    let unsolvable =
-        check == Stage::Feasibility && (f.contains("no plan") || f.contains("unsolvable"));
-    let trivial = check == Stage::Feasibility && f.contains("empty plan");
-    let action = m.action.as_deref().filter(|a| names(&f, a));
-    let related = m.related_actions.iter().find(|a| names(&f, a));
-    let predicate = m.predicates.iter().find(|p| names(&f, p));
-    // An execution failure is about the step that failed: the first line.
-    let failed_step = if check == Stage::Execution { f.lines().next().unwrap_or("") } else { "" };
-    let at_failed = |a: &str| names(failed_step, a);
-    let failed_action = m
-        .action
-        .as_deref()
-        .filter(|a| at_failed(a))
-        .or_else(|| m.related_actions.iter().map(String::as_str).find(|a| at_failed(a)));
-    let step_level = matches!(check, Stage::PlanSemantics | Stage::CrossValidation);
-    match m.operator {
-        Operator::SyntaxSlip => {
-            let file = m.edits.first().map_or("", |e| e.file.file_name());
-            (check == Stage::Syntax && f.contains("`)`") && f.contains(file))
-                .then(|| format!("reports a missing `)` in {file}"))
-        }
-        Operator::UndeclaredPredicate => {
-            let wrong = m.introduced.as_deref()?;
-            (check == Stage::Syntax && names(&f, wrong))
-                .then(|| format!("names the undeclared predicate `{wrong}`"))
-        }
-        Operator::WrongArity => {
-            let p = predicate?;
-            (check == Stage::Syntax).then(|| format!("names the predicate `{p}`"))
-        }
-        Operator::WrongType => {
-            let ty = m.introduced.as_deref().unwrap_or("");
-            if check == Stage::Syntax && names(&f, ty) {
-                Some(format!("names the type `{ty}`"))
-            } else if unsolvable {
-                Some(
-                    "says the problem is unsolvable, which a wrong parameter type can cause".into(),
-                )
-            } else {
-                failed_action.map(|a| format!("says `{a}` failed on the robot"))
-            }
-        }
-        Operator::DropPrecondition => {
-            if let Some(a) = failed_action {
-                Some(format!("says the step `{a}` failed on the robot"))
-            } else if step_level {
-                action
-                    .or(related.map(String::as_str))
-                    .map(|a| format!("names `{a}`"))
-                    .or_else(|| predicate.map(|p| format!("names the predicate `{p}`")))
-            } else {
-                None
-            }
-        }
-        Operator::DropEffect => {
-            if unsolvable {
-                Some("says no plan exists, which a missing effect causes".into())
-            } else if let Some(a) = failed_action {
-                Some(format!("says the step `{a}` failed on the robot"))
-            } else if step_level {
-                predicate.map(|p| format!("names the predicate `{p}`")).or_else(|| {
-                    action.or(related.map(String::as_str)).map(|a| format!("names `{a}`"))
-                })
-            } else {
-                None
-            }
-        }
-        Operator::WrongInitAtom | Operator::MissingInitAtom => {
-            let named = m.atoms.iter().chain(m.introduced.iter()).find(|a| contains_atom(&f, a));
-            if check == Stage::InitialState && named.is_some() {
-                named.map(|a| format!("names the initial-state atom `{a}`"))
-            } else if unsolvable {
-                Some("says no plan exists, which a wrong initial state causes".into())
-            } else {
-                None
-            }
-        }
-        Operator::TrivialGoal => {
-            if trivial {
-                Some("says the goal already holds initially".into())
-            } else {
-                (check == Stage::PlanSemantics)
-                    .then(|| "says the plan does not do the task, so the goal is wrong".into())
-            }
-        }
-        Operator::MissingMemoryPredicate => {
-            if trivial {
-                Some("says the goal already holds initially, so part of the goal is missing".into())
-            } else if step_level {
-                related
-                    .map(|a| {
-                        format!(
-                            "says `{a}` is missing from the plan, so the goal does not require it"
-                        )
-                    })
-                    .or_else(|| predicate.map(|p| format!("names the predicate `{p}`")))
-            } else {
-                None
-            }
+            )
+        } else {
+            format!(
+                "Simulated correction: from the {what} feedback, {} (from the demonstration).\n\n{}",
+                done.join("; "),
+                fence(&repaired)
+            )
         }
     }
 }
@@ -317,7 +186,7 @@ impl Provider for MistakesProvider {
     fn label(&self) -> String {
         let forced = self.operator.map(|op| format!(", operator {op}")).unwrap_or_default();
         format!(
-            "builtin-mistakes (the oracle with simulated mistakes, seed {}{forced}: drafts from the demo's annotated action segments, grading data, with injected VLM-typical mistakes, repaired from the pipeline's feedback)",
+            "builtin-mistakes (the oracle with simulated mistakes, seed {}{forced}: drafts from the demo's annotated action segments, grading data, with injected VLM-typical mistakes; a correction derives again only the parts the pipeline's feedback names)",
             self.seed
         )
     }
@@ -336,12 +205,23 @@ impl Provider for MistakesProvider {
                     Ok(Reply { text: self.draft(&reply.text), ..reply })
                 })
             }
-            Question::Correct { check, domain, problem, feedback, .. } => {
+            Question::Correct { task, check, domain, problem, feedback, .. } => {
                 let files = PddlPair { domain: domain.clone(), problem: problem.clone() };
-                match self.correct(*check, &files, &feedback.text()) {
-                    Some(text) => Box::pin(async move { Ok(Reply { text, ..Reply::default() }) }),
-                    None => self.inner.ask(question, tools, context),
-                }
+                // The parts the feedback names are derived again as the built-in provider
+                // drafts them from the demonstration.
+                let draft = Question::Generate {
+                    task: task.clone(),
+                    keyframes: Vec::new(),
+                    previous_error: None,
+                };
+                Box::pin(async move {
+                    let reference = self.inner.ask(&draft, tools, context).await?;
+                    let reference = extract_pddl(&reference.text, None).map_err(|e| {
+                        ProviderError::Unsupported(format!("the built-in draft is unusable: {e}"))
+                    })?;
+                    let text = Self::correct(*check, &files, &feedback.text(), &reference);
+                    Ok(Reply { text, ..Reply::default() })
+                })
             }
             Question::DirectPlan { task, .. } => {
                 let inner = self.inner.ask(question, tools, context);
@@ -372,29 +252,5 @@ mod tests {
         ] {
             assert_eq!(extract_pddl(&fence(&files), None), Ok(files));
         }
-    }
-
-    #[test]
-    fn feedback_is_recognised_only_when_it_points_at_the_mistake() {
-        let files = PddlPair { domain: DOMAIN.into(), problem: PROBLEM.into() };
-        let Some((_, m)) = mutation::apply(Operator::SyntaxSlip, &files, 0) else {
-            panic!("no slip")
-        };
-        let syntax = "problem.pddl:1:1: error: missing `)`: `(define` opened at 1:1 is not closed";
-        assert!(
-            recognises(&m, Stage::Syntax, syntax).is_some()
-                == m.edits[0].file.file_name().starts_with("problem")
-        );
-        assert_eq!(recognises(&m, Stage::Feasibility, "The planner found no plan (⊥)"), None);
-        let files = PddlPair {
-            domain: "(define (domain d) (:predicates (p) (q)))".into(),
-            problem: "(define (problem x) (:domain d) (:init (p)) (:goal (q)))".into(),
-        };
-        let Some((_, m)) = mutation::apply(Operator::TrivialGoal, &files, 0) else {
-            panic!("no trivial goal")
-        };
-        assert!(
-            recognises(&m, Stage::Feasibility, "The planner returned the empty plan").is_some()
-        );
     }
 }
