@@ -1,5 +1,6 @@
-//! Uses that disagree with the declarations: a predicate use misspelt (undeclared), an atom
-//! with an argument too many or too few, an action parameter of another declared type.
+//! Atom uses that depart from the declarations: a predicate use misspelt (undeclared), an
+//! atom with an argument too many or too few, or with two arguments swapped, an action
+//! parameter of another declared type.
 
 use pddl::ast::{Atom, Term};
 
@@ -108,6 +109,43 @@ impl Parsed<'_> {
                     ..Candidate::default()
                 });
             }
+        }
+        out
+    }
+
+    /// `(in ?t ?r)` for `(in ?r ?t)`: the first two arguments that differ, swapped. Where
+    /// their types differ the validator says so; where they agree only the plan shows it.
+    pub(super) fn swapped_arguments(&self) -> Vec<Candidate> {
+        let mut out = Vec::new();
+        for u in self.atom_uses() {
+            let args = &u.atom.args;
+            let Some((i, j)) = (0..args.len())
+                .flat_map(|i| (i + 1..args.len()).map(move |j| (i, j)))
+                .find(|&(i, j)| !args[i].to_string().eq_ignore_ascii_case(&args[j].to_string()))
+            else {
+                continue;
+            };
+            let mut swapped = args.to_vec();
+            swapped.swap(i, j);
+            let wrong = Atom { pred: u.atom.pred.clone(), args: swapped.into(), span: u.atom.span };
+            let (was, now) = (u.atom.to_string(), wrong.to_string());
+            out.push(Candidate {
+                changes: vec![Change {
+                    file: FileKind::Domain,
+                    range: span_range(u.atom.span),
+                    text: now.clone(),
+                }],
+                description: format!(
+                    "wrote `{now}` for `{was}` in the {} of `{}`",
+                    u.place.words(),
+                    u.action.name
+                ),
+                action: Some(u.action.name.to_string()),
+                predicates: vec![key(&u.atom.pred)],
+                atoms: vec![was],
+                introduced: Some(now),
+                ..Candidate::default()
+            });
         }
         out
     }

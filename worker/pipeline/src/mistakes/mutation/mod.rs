@@ -1,7 +1,7 @@
 //! VLM-typical mistakes as pure, seeded operators on a domain and problem: a dropped
 //! precondition or effect, a wrong or missing initial-state atom, a trivial goal, a missing
 //! memory predicate, an undeclared (misspelt) predicate, a wrong arity, a wrong parameter
-//! type, a missing `)`. They drive the mutation study and the built-in provider's
+//! type, a missing `)`, two arguments swapped. They drive the mutation study and the built-in provider's
 //! simulated-mistakes mode.
 //!
 //! Every operator finds its target on the tree (`pddl::parse_domain`/`parse_problem`, whose
@@ -13,7 +13,7 @@
 //! The operators are grouped by what they mutate: `actions` (a dropped precondition or
 //! effect conjunct), `init` (the initial state), `goal` (a trivial goal, a memory predicate
 //! left out), `declarations` (uses that disagree with the declarations: an undeclared
-//! predicate, a wrong arity, a wrong parameter type) and `syntax` (a missing `)`). They
+//! predicate, a wrong arity, swapped arguments, a wrong parameter type) and `syntax` (a missing `)`). They
 //! find their targets through `parsed` (the parsed files and lookups on them) and return
 //! `candidate`s, of which [`apply`] realises the seeded one.
 
@@ -57,11 +57,13 @@ pub enum Operator {
     WrongType,
     /// One closing parenthesis is missing.
     SyntaxSlip,
+    /// Two arguments of one atom use in an action are swapped.
+    SwappedArguments,
 }
 
 impl Operator {
     /// Every operator, in the study's order.
-    pub const ALL: [Operator; 10] = [
+    pub const ALL: [Operator; 11] = [
         Operator::DropPrecondition,
         Operator::DropEffect,
         Operator::WrongInitAtom,
@@ -72,6 +74,7 @@ impl Operator {
         Operator::WrongArity,
         Operator::WrongType,
         Operator::SyntaxSlip,
+        Operator::SwappedArguments,
     ];
 
     /// The operator's name (`drop_precondition`), as records and command lines spell it.
@@ -87,6 +90,7 @@ impl Operator {
             Operator::WrongArity => "wrong_arity",
             Operator::WrongType => "wrong_type",
             Operator::SyntaxSlip => "syntax_slip",
+            Operator::SwappedArguments => "swapped_arguments",
         }
     }
 
@@ -206,6 +210,7 @@ pub fn apply(op: Operator, files: &PddlPair, seed: u64) -> Option<(PddlPair, Mut
         Operator::WrongArity => parsed.wrong_arity(),
         Operator::WrongType => parsed.wrong_type(),
         Operator::SyntaxSlip => parsed.syntax_slip(),
+        Operator::SwappedArguments => parsed.swapped_arguments(),
     };
     // Only candidates whose edits apply and change something can be chosen.
     let mut usable: Vec<(PddlPair, Mutation)> =

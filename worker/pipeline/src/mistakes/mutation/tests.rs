@@ -105,6 +105,19 @@ fn mistakes_are_what_they_say() {
         m.problem
     );
     assert_eq!(Operator::from_name("wrong-arity"), Some(Operator::WrongArity));
+    for seed in 0..5 {
+        let (m, rec) = apply(Operator::SwappedArguments, &pair(), seed)
+            .unwrap_or_else(|| panic!("no mutation"));
+        let (was, now) = (&rec.atoms[0], rec.introduced.clone().unwrap_or_default());
+        let mut a: Vec<&str> = was.trim_matches(['(', ')']).split(' ').collect();
+        let mut b: Vec<&str> = now.trim_matches(['(', ')']).split(' ').collect();
+        assert_eq!(a[0], b[0], "{}", rec.description);
+        assert_ne!(a, b, "{}", rec.description);
+        a.sort_unstable();
+        b.sort_unstable();
+        assert_eq!(a, b, "the same arguments in another order: {}", rec.description);
+        assert!(m.domain.contains(&now) && m.problem == PROBLEM, "{}", m.domain);
+    }
 }
 
 #[test]
