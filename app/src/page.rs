@@ -1009,7 +1009,7 @@ fn provider_note(state: State) -> String {
             text.push_str(note);
         }
         let provider = state.provider.get();
-        if provider == "oracle" || provider == "builtin-mistakes" {
+        if provider == "oracle" {
             text = format!("{} {text}", ORACLE_NOTE);
         }
         text

@@ -23,7 +23,7 @@ pub struct RunArgs {
     source: String,
     /// Who answers: `builtin` (offline, from the demo's data: it finds the demonstrated
     /// steps itself with the action library), `oracle` (offline, reads the demo's annotated
-    /// steps, grading data: an upper bound, labelled so), `builtin-mistakes` (the oracle
+    /// steps, grading data: an upper bound, labelled so), `builtin-mistakes` (`builtin`
     /// with seeded VLM-typical mistakes in its drafts that it repairs from the pipeline's
     /// feedback; seeded by --seed), `replay:RUN.json` (the
     /// replies of a recorded run), or a model through the proxy, e.g. `openai/gpt-4o`,

@@ -12,8 +12,8 @@ pub enum ProviderSpec {
     /// `oracle`: the built-in provider handed the demo's annotated action segments (grading
     /// data): an upper bound, labelled so in every output, never a method to compare.
     Oracle,
-    /// `builtin-mistakes`: the built-in provider with seeded, simulated VLM-typical mistakes
-    /// in its drafts, repaired only from the pipeline's feedback.
+    /// `builtin-mistakes`: the built-in (recognising) provider with seeded, simulated
+    /// VLM-typical mistakes in its drafts, repaired only from the pipeline's feedback.
     BuiltinMistakes,
     /// `replay:PATH`: the replies of a recorded run, in order.
     Replay {
@@ -75,10 +75,10 @@ impl ProviderSpec {
         matches!(self, ProviderSpec::Builtin | ProviderSpec::Oracle | ProviderSpec::BuiltinMistakes)
     }
 
-    /// Whether it reads the demo's annotated action segments (grading data): the oracle and
-    /// the simulated-mistakes mode built on it. Its numbers are an upper bound, not a method's.
+    /// Whether it reads the demo's annotated action segments (grading data): the oracle.
+    /// Its numbers are an upper bound, not a method's.
     pub fn reads_annotations(&self) -> bool {
-        matches!(self, ProviderSpec::Oracle | ProviderSpec::BuiltinMistakes)
+        matches!(self, ProviderSpec::Oracle)
     }
 
     /// Whether it looks at images (a model): its frames must be rendered.

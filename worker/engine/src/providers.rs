@@ -80,14 +80,15 @@ pub fn prepare_provider(
 }
 
 impl Prepared {
-    /// The provider, for a demonstration annotated with `annotations` (only the oracle and
-    /// the simulated-mistakes mode read them, and their labels say so).
+    /// The provider, for a demonstration annotated with `annotations` (only the oracle reads
+    /// them, and its label says so).
     pub fn build(self, annotations: &Annotations) -> Box<dyn Provider> {
         match self {
             Prepared::Builtin => Box::new(BuiltinProvider::recognizing()),
             Prepared::Oracle => Box::new(BuiltinProvider::oracle(annotations.clone())),
             Prepared::Mistakes { seed } => {
-                Box::new(MistakesProvider::new(seed, annotations.clone()))
+                let inner = std::sync::Arc::new(BuiltinProvider::recognizing());
+                Box::new(MistakesProvider::new(seed, inner))
             }
             Prepared::Replay(record) => Box::new(ReplayProvider::new(&record)),
             Prepared::Scripted(replies) => Box::new(ScriptedProvider::new(

@@ -83,7 +83,7 @@ pub async fn run(
     let loaded = load(source, renderer.as_deref(), images, &mut *progress, pause, cancel).await?;
     if request.provider.reads_annotations() && loaded.annotations.is_empty() {
         return Err(EngineError::Usage(
-            "this provider (the oracle, or the simulated mistakes built on it) reads the demo's annotated action segments (`source.steps`), which this demo does not have: use `builtin`, which finds the steps itself, or a model provider".into(),
+            "this provider (the oracle) reads the demo's annotated action segments (`source.steps`), which this demo does not have: use `builtin`, which finds the steps itself, or a model provider".into(),
         ));
     }
     let provider = prepared.build(&loaded.annotations);

@@ -169,8 +169,7 @@ pub async fn trial(
                 chain_of_thought: method == EvalMethod::VlmPlanCot,
             };
             let scene = input.scenario.map(|s| &s.scene);
-            let mut tools =
-                Tools { demo: input.demo, execution: None, scene, symbolic: None, observed: None };
+            let mut tools = Tools::demo_only(input.demo, scene);
             let context = Context::without_host(frames, input.demo, scene, None);
             let reply = provider.ask(&question, &mut tools, context).await;
             let plan = reply

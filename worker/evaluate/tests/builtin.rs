@@ -66,8 +66,9 @@ fn the_mistakes_mode_makes_direct_plans_wrong_and_says_so() {
     let right = block_on(trial(EvalMethod::VlmPlan, &task, &input, &builtin, &NoFrames, 1));
     assert!(right.outcome.aligned);
     let mut failed = 0;
+    let recognizing = std::sync::Arc::new(BuiltinProvider::recognizing());
     for seed in 0..8 {
-        let provider = pipeline::MistakesProvider::new(seed, annotations.clone());
+        let provider = pipeline::MistakesProvider::new(seed, recognizing.clone());
         let t = block_on(trial(EvalMethod::VlmPlan, &task, &input, &provider, &NoFrames, 1));
         assert_ne!(t.outcome.plan, right.outcome.plan, "seed {seed}");
         let Some(Event::Asked { reply: Ok(reply), .. }) = t.events.first() else { panic!() };

@@ -9,15 +9,16 @@
 #![allow(clippy::print_stderr)] // The study prints its table.
 
 use std::future::Future;
+use std::sync::Arc;
 use std::task::{Context as TaskContext, Poll, Waker};
 
-use demo::{Annotations, Demo, DemoFile};
+use demo::{Demo, DemoFile};
 use pipeline::mistakes::mutation::{self, Operator};
 use pipeline::mistakes::repair;
 use pipeline::reply::extract_pddl;
 use pipeline::{
-    CancelToken, Config, Input, MistakesProvider, NoFrames, PddlPair, Provider, Question,
-    RunRecord, TaskText, run,
+    BuiltinProvider, CancelToken, Config, Input, MistakesProvider, NoFrames, PddlPair, Provider,
+    Question, RunRecord, TaskText, run,
 };
 use pipeline::{Event, Stage};
 use record::Style;
@@ -36,7 +37,9 @@ fn block_on<F: Future>(future: F) -> F::Output {
 struct Fixture {
     task: grading::Task,
     demo: Demo,
-    annotations: Annotations,
+    /// The built-in (recognising) provider, shared by the task's runs: it recognises the
+    /// demo's steps once.
+    builtin: Arc<BuiltinProvider>,
     /// The built-in provider's draft, as the pipeline reads it.
     induced: PddlPair,
 }
@@ -51,11 +54,14 @@ fn fixtures() -> Vec<Fixture> {
             let rec = record::record(&task, 0, &Style::human()).unwrap();
             let d = record::draft(&task, &rec, 1.0);
             let frames = vec![png.clone(); d.frame_samples.len()];
-            let DemoFile { demo, annotations } = d.finish(frames).unwrap();
-            let ind = induce::induce(&demo, &annotations, Some(&task.scenario.scene)).unwrap();
+            let DemoFile { demo, .. } = d.finish(frames).unwrap();
+            let scene = Some(&task.scenario.scene);
+            let builtin = Arc::new(BuiltinProvider::recognizing());
+            let segments = builtin.segments(&demo, scene).unwrap();
+            let ind = induce::induce(&demo, &segments, scene).unwrap();
             let text = format!("```pddl\n{}\n```\n```pddl\n{}\n```\n", ind.domain, ind.problem);
             let induced = extract_pddl(&text, None).unwrap();
-            Fixture { task, demo, annotations, induced }
+            Fixture { task, demo, builtin, induced }
         })
         .collect()
 }
@@ -139,17 +145,11 @@ fn every_operator_applies_to_a_builtin_task_and_undoes_exactly() {
 fn simulated_mistakes_are_labelled_and_repaired_only_from_pointing_feedback() {
     let f = fixtures().into_iter().next().unwrap();
     let provider =
-        MistakesProvider::with_operator(0, Operator::UndeclaredPredicate, f.annotations.clone());
+        MistakesProvider::with_operator(0, Operator::UndeclaredPredicate, f.builtin.clone());
     assert!(provider.label().contains("simulated mistakes, seed 0"), "{}", provider.label());
     let scene = Some(&f.task.scenario.scene);
     let context = pipeline::Context::without_host(&NoFrames, &f.demo, scene, None);
-    let mut tools = pipeline::checks::tools::Tools {
-        demo: &f.demo,
-        execution: None,
-        scene,
-        symbolic: None,
-        observed: None,
-    };
+    let mut tools = pipeline::checks::tools::Tools::demo_only(&f.demo, scene);
     let mut ask = |q: &Question| block_on(provider.ask(q, &mut tools, context)).unwrap().text;
     let draft = ask(&Question::Generate {
         task: task_text(&f),
@@ -202,14 +202,8 @@ fn a_seed_chooses_among_the_operators_that_apply() {
         Question::Generate { task: task_text(&f), keyframes: Vec::new(), previous_error: None };
     let mut seen = std::collections::BTreeSet::new();
     for seed in 0..16 {
-        let provider = MistakesProvider::new(seed, f.annotations.clone());
-        let mut tools = pipeline::checks::tools::Tools {
-            demo: &f.demo,
-            execution: None,
-            scene,
-            symbolic: None,
-            observed: None,
-        };
+        let provider = MistakesProvider::new(seed, f.builtin.clone());
+        let mut tools = pipeline::checks::tools::Tools::demo_only(&f.demo, scene);
         let draft = block_on(provider.ask(&generate, &mut tools, context)).unwrap().text;
         let m = provider.injected();
         assert_eq!(m.len(), 1);
@@ -218,9 +212,9 @@ fn a_seed_chooses_among_the_operators_that_apply() {
     }
     assert!(seen.len() >= 5, "{seen:?}");
     // A whole run is labelled as simulated in its record.
-    let r = go(&f, &MistakesProvider::new(3, f.annotations.clone()));
+    let r = go(&f, &MistakesProvider::new(3, f.builtin.clone()));
     assert!(
-        r.provider.starts_with("builtin-mistakes (the oracle with simulated mistakes, seed 3"),
+        r.provider.starts_with("builtin-mistakes (builtin with simulated mistakes, seed 3"),
         "{}",
         r.provider
     );
@@ -336,7 +330,7 @@ fn mutation_study() {
                         let (f, op) = (&fixtures[t], Operator::ALL[o]);
                         let cell = mutation::apply(op, &f.induced, 0).map(|(mutated, m)| {
                             let provider =
-                                MistakesProvider::with_operator(0, op, f.annotations.clone());
+                                MistakesProvider::with_operator(0, op, f.builtin.clone());
                             let r = go(f, &provider);
                             assert!(r.provider.contains("simulated mistakes"));
                             assert_eq!(provider.injected(), std::slice::from_ref(&m));

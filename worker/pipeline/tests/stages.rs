@@ -107,12 +107,14 @@ fn check_all(tasks: &[grading::Task]) -> (Vec<String>, Vec<String>) {
     (report, failures)
 }
 
-/// The providers run on a demo with `annotations`.
+/// The providers run on a demo with `annotations`: the oracle, and the simulated mistakes
+/// over one recognising built-in provider (it recognises the demo's steps once).
 fn providers(annotations: &Annotations) -> Vec<(String, Box<dyn Provider>)> {
     let mut out: Vec<(String, Box<dyn Provider>)> =
-        vec![("builtin".into(), Box::new(BuiltinProvider::oracle(annotations.clone())))];
+        vec![("oracle".into(), Box::new(BuiltinProvider::oracle(annotations.clone())))];
+    let builtin = std::sync::Arc::new(BuiltinProvider::recognizing());
     for seed in MISTAKE_SEEDS {
-        let provider = MistakesProvider::new(seed, annotations.clone());
+        let provider = MistakesProvider::new(seed, builtin.clone());
         out.push((format!("builtin-mistakes seed {seed}"), Box::new(provider)));
     }
     out

@@ -38,14 +38,20 @@ fn text(t: &str) -> Result<vlm::ChatResponse, VlmError> {
     Ok(ScriptedClient::text_response(t))
 }
 
-#[test]
-fn prompts_carry_frames_and_predicates_use_the_tools() {
+/// Check the oil, recorded with seed 0, each frame a tiny grey PNG (also returned).
+fn check_oil() -> (grading::Task, demo::Demo, Vec<u8>) {
     let task = grading::builtin_task("check-oil").unwrap();
     let rec = record::record(&task, 0, &Style::human()).unwrap();
     let d = record::draft(&task, &rec, 1.0);
     let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
     let n = d.frame_samples.len();
     let demo = d.finish(vec![png.clone(); n]).unwrap().demo;
+    (task, demo, png)
+}
+
+#[test]
+fn prompts_carry_frames_and_predicates_use_the_tools() {
+    let (task, demo, png) = check_oil();
     let ok = "{\"mismatches\": []}";
     let no_rows = "{\"atoms\": []}";
     let tool_call = ScriptedClient::response(
@@ -180,12 +186,7 @@ fn a_failing_model_is_a_recorded_error() {
 
 #[test]
 fn the_temporal_tool_reports_what_earlier_steps_observed_on_each_side() {
-    let task = grading::builtin_task("check-oil").unwrap();
-    let rec = record::record(&task, 0, &Style::human()).unwrap();
-    let d = record::draft(&task, &rec, 1.0);
-    let png = render::Image::filled(8, 6, [40, 40, 40, 255]).to_png().unwrap();
-    let n = d.frame_samples.len();
-    let demo = d.finish(vec![png.clone(); n]).unwrap().demo;
+    let (task, demo, png) = check_oil();
     let ok = "{\"mismatches\": []}";
     // Step 1's table: `(inspected dipstick)` judged false on both sides, and an extra row the
     // model added (kept, and observed as any other).

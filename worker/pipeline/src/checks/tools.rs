@@ -66,7 +66,12 @@ pub struct Tools<'a> {
     pub observed: Option<&'a Observations>,
 }
 
-impl Tools<'_> {
+impl<'a> Tools<'a> {
+    /// The tools over a demonstration alone: no execution, plan or observations yet.
+    pub fn demo_only(demo: &'a Demo, scene: Option<&'a SceneSpec>) -> Tools<'a> {
+        Tools { demo, execution: None, scene, symbolic: None, observed: None }
+    }
+
     /// Where `entity` is at `frame`, metres.
     fn position(&self, entity: &str, frame: FrameRef) -> Result<[f64; 3], String> {
         let entity = entity.trim().to_ascii_lowercase();

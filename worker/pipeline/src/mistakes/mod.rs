@@ -13,9 +13,8 @@ pub mod mutation;
 pub mod plan_mistakes;
 pub mod repair;
 
-use std::sync::{Mutex, PoisonError};
+use std::sync::{Arc, Mutex, PoisonError};
 
-use demo::Annotations;
 use vlm::{BoxFuture, ToolSet};
 
 use crate::providers::builtin::BuiltinProvider;
@@ -28,8 +27,10 @@ use mutation::{Mutation, Operator};
 /// The built-in provider with injected mistakes.
 #[derive(Debug)]
 pub struct MistakesProvider {
-    /// The provider whose drafts are made wrong and which answers the cross-checks.
-    pub inner: BuiltinProvider,
+    /// The provider whose drafts are made wrong, from whose drafts corrections derive the
+    /// parts the feedback names, and which answers the cross-checks: the default
+    /// (recognising) built-in provider, or the oracle, as its label says.
+    pub inner: Arc<BuiltinProvider>,
     /// Chooses the operator (unless forced) and its target.
     pub seed: u64,
     /// The operator every draft gets, if forced.
@@ -73,21 +74,16 @@ fn fence(files: &PddlPair) -> String {
 
 impl MistakesProvider {
     /// A provider whose drafts get one mistake, its operator and target chosen by `seed`
-    /// among the operators that apply; the built-in provider it wraps learns from
-    /// `annotations` ([`BuiltinProvider::new`]).
-    pub fn new(seed: u64, annotations: Annotations) -> MistakesProvider {
-        MistakesProvider {
-            inner: BuiltinProvider::oracle(annotations),
-            seed,
-            operator: None,
-            state: Mutex::default(),
-        }
+    /// among the operators that apply, wrapping `inner` (shared, so that runs over one demo
+    /// recognise its steps once).
+    pub fn new(seed: u64, inner: Arc<BuiltinProvider>) -> MistakesProvider {
+        MistakesProvider { inner, seed, operator: None, state: Mutex::default() }
     }
 
     /// A provider whose drafts always get a mistake of kind `op` (target chosen by `seed`);
     /// a draft `op` does not apply to is left as it is.
-    pub fn with_operator(seed: u64, op: Operator, annotations: Annotations) -> MistakesProvider {
-        MistakesProvider { operator: Some(op), ..MistakesProvider::new(seed, annotations) }
+    pub fn with_operator(seed: u64, op: Operator, inner: Arc<BuiltinProvider>) -> MistakesProvider {
+        MistakesProvider { operator: Some(op), ..MistakesProvider::new(seed, inner) }
     }
 
     /// Every mutation injected so far, in order.
@@ -185,8 +181,16 @@ impl MistakesProvider {
 impl Provider for MistakesProvider {
     fn label(&self) -> String {
         let forced = self.operator.map(|op| format!(", operator {op}")).unwrap_or_default();
+        let (who, drafts) = if self.inner.is_oracle() {
+            ("the oracle", "drafts from the demo's annotated action segments, grading data")
+        } else {
+            (
+                "builtin",
+                "drafts from the steps it recognises by executing candidate steps with the robot's action library",
+            )
+        };
         format!(
-            "builtin-mistakes (the oracle with simulated mistakes, seed {}{forced}: drafts from the demo's annotated action segments, grading data, with injected VLM-typical mistakes; a correction derives again only the parts the pipeline's feedback names)",
+            "builtin-mistakes ({who} with simulated mistakes, seed {}{forced}: {drafts}, with injected VLM-typical mistakes; a correction derives again only the parts the pipeline's feedback names)",
             self.seed
         )
     }
