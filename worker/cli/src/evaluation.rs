@@ -3,14 +3,19 @@
 //! and judges the plan in the simulator, the same way for every method: F (the plan
 //! executes to the end, or is empty), T (trivial: empty), C (success criteria met). Per task and averaged, as Markdown (stdout), CSV and
 //! JSON (`--out DIR`), with progress on stderr and `--jobs` trials at a time.
+//!
+//! With the default provider (`builtin`), two measurements follow the table, apart from it:
+//! how many annotated steps the provider's recognition found (the evaluation reads the
+//! annotations to score it; the provider never does), and the full pipeline run by the
+//! oracle, which is handed the annotations: an upper bound, labelled, not a method.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use evaluate::{EvalMethod, Outcome, Score, trial};
-use pipeline::Input;
+use evaluate::{EvalMethod, Outcome, RecognitionScore, Score, trial};
+use pipeline::{BuiltinProvider, Input, Provider};
 
 use crate::exit;
 use crate::output::{errln, outln};
@@ -53,6 +58,15 @@ struct TrialRow {
     #[serde(skip_serializing_if = "Option::is_none")]
     unanswered: Option<String>,
     seconds: f64,
+    /// Set on the oracle's rows (not a method: it reads the annotations).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    oracle: bool,
+}
+
+/// One demonstration's recognised steps against its annotated ones.
+struct RecognitionRow {
+    task: String,
+    score: RecognitionScore,
 }
 
 /// A demo of `task` with seed `seed` (and its annotations): frames rendered for model
@@ -111,16 +125,16 @@ fn select_methods(names: &str) -> Result<Vec<EvalMethod>, u8> {
 /// Prints a trial's progress line and returns its row.
 fn trial_row(
     task: &grading::Task,
-    k: usize,
-    m: EvalMethod,
+    (k, m, oracle): (usize, EvalMethod, bool),
     o: &Outcome,
     bar: &str,
     seconds: f64,
 ) -> TrialRow {
+    let who = if oracle { " (oracle)" } else { "" };
     match &o.unanswered {
-        Some(why) => errln!("{bar} {} trial {k} {}: n/a ({why})", task.id(), m.name()),
+        Some(why) => errln!("{bar} {} trial {k} {}{who}: n/a ({why})", task.id(), m.name()),
         None => errln!(
-            "{bar} {} trial {k} {}: F {} T {} C {}",
+            "{bar} {} trial {k} {}{who}: F {} T {} C {}",
             task.id(),
             m.name(),
             u8::from(o.found),
@@ -140,6 +154,7 @@ fn trial_row(
         failure: o.failure.clone(),
         unanswered: o.unanswered.clone(),
         seconds,
+        oracle,
     }
 }
 
@@ -168,9 +183,14 @@ pub fn run(args: &EvalArgs) -> u8 {
     } else {
         None
     };
+    // The default provider's recognition is scored, and the oracle runs the full pipeline
+    // beside it.
+    let measured = matches!(spec, engine::ProviderSpec::Builtin);
+    let with_oracle = measured && methods.contains(&EvalMethod::Pddl(pipeline::Method::PddlArt));
     let jobs: Vec<(usize, usize)> =
         (0..tasks.len()).flat_map(|t| (0..args.trials).map(move |k| (t, k))).collect();
-    let total = jobs.len() * methods.len();
+    let total = jobs.len() * (methods.len() + usize::from(with_oracle));
+    let recognition: Mutex<Vec<RecognitionRow>> = Mutex::new(Vec::new());
     let queue = Mutex::new(jobs.into_iter());
     let rows: Mutex<Vec<TrialRow>> = Mutex::new(Vec::new());
     let errors: Mutex<Vec<String>> = Mutex::new(Vec::new());
@@ -219,7 +239,17 @@ pub fn run(args: &EvalArgs) -> u8 {
                         }
                         break;
                     };
-                    let provider = prepared.build(&file.annotations);
+                    // The default provider is built here, as `prepared` would build it, to
+                    // ask it afterwards which steps it recognised.
+                    let recognizing = measured.then(BuiltinProvider::recognizing);
+                    let built;
+                    let provider: &dyn Provider = match &recognizing {
+                        Some(b) => b,
+                        None => {
+                            built = prepared.build(&file.annotations);
+                            built.as_ref()
+                        }
+                    };
                     if let Ok(mut l) = label.lock() {
                         l.get_or_insert_with(|| provider.label());
                     }
@@ -229,13 +259,20 @@ pub fn run(args: &EvalArgs) -> u8 {
                         scene: Some(&task.scenario.scene),
                         renderer: renderer.clone(),
                     };
-                    for &m in &methods {
+                    let oracle =
+                        with_oracle.then(|| BuiltinProvider::oracle(file.annotations.clone()));
+                    let runs = methods.iter().map(|&m| (m, provider, false)).chain(
+                        oracle.as_ref().map(|o| {
+                            (EvalMethod::Pddl(pipeline::Method::PddlArt), o as &dyn Provider, true)
+                        }),
+                    );
+                    for (m, provider, is_oracle) in runs {
                         let t0 = Instant::now();
                         let result = runtime.block_on(trial(
                             m,
                             task,
                             &input,
-                            provider.as_ref(),
+                            provider,
                             &frames,
                             args.rounds,
                         ));
@@ -246,14 +283,26 @@ pub fn run(args: &EvalArgs) -> u8 {
                         let bar = progress_bar(n.unwrap_or(0), total);
                         let row = trial_row(
                             task,
-                            k,
-                            m,
+                            (k, m, is_oracle),
                             &result.outcome,
                             &bar,
                             t0.elapsed().as_secs_f64(),
                         );
                         if let Ok(mut r) = rows.lock() {
                             r.push(row);
+                        }
+                    }
+                    if let Some(b) = &recognizing {
+                        let annotated: Vec<String> =
+                            file.annotations.steps.iter().map(|s| s.step.clone()).collect();
+                        // A recognition that failed found no step.
+                        let found: Vec<String> = b
+                            .segments(&file.demo, Some(&task.scenario.scene))
+                            .map(|a| a.steps.iter().map(|s| s.step.clone()).collect())
+                            .unwrap_or_default();
+                        let score = RecognitionScore::of(&annotated, &found);
+                        if let Ok(mut r) = recognition.lock() {
+                            r.push(RecognitionRow { task: task.id().to_string(), score });
                         }
                     }
                 }
@@ -274,8 +323,10 @@ pub fn run(args: &EvalArgs) -> u8 {
         ))
     });
     let label = label.into_inner().ok().flatten().unwrap_or_default();
-    let table =
+    let mut table =
         markdown(&tasks, &methods, &rows, args, (&label, spec.reads_annotations()), elapsed);
+    table.push_str(&recognition_table(&tasks, &recognition.into_inner().unwrap_or_default()));
+    table.push_str(&oracle_table(&tasks, &rows));
     outln!("{table}");
     if let Some(dir) = &args.out {
         if let Err(e) = write_results(dir, &table, &rows) {
@@ -306,24 +357,14 @@ fn markdown(
     elapsed: f64,
 ) -> String {
     let mut scores: BTreeMap<(usize, usize), Score> = BTreeMap::new();
-    for r in rows {
+    for r in rows.iter().filter(|r| !r.oracle) {
         let (Some(t), Some(m)) = (
             tasks.iter().position(|t| t.id() == r.task),
             methods.iter().position(|m| m.name() == r.method),
         ) else {
             continue;
         };
-        let o = Outcome {
-            found: r.found,
-            planned: None,
-            trivial: r.trivial,
-            aligned: r.aligned,
-            plan: Vec::new(),
-            failure: None,
-            unmet: Vec::new(),
-            unanswered: r.unanswered.clone(),
-        };
-        scores.entry((t, m)).or_default().add(&o);
+        scores.entry((t, m)).or_default().add(&r.outcome());
     }
     let mut out = format!(
         "# PDDL-ART evaluation: {} tasks x {} methods x {} trials, provider `{}`, {} correction round(s) per check, {:.1} s\n\n",
@@ -370,6 +411,79 @@ fn markdown(
     out
 }
 
+impl TrialRow {
+    /// What the scores count of the trial.
+    fn outcome(&self) -> Outcome {
+        Outcome {
+            found: self.found,
+            planned: None,
+            trivial: self.trivial,
+            aligned: self.aligned,
+            plan: Vec::new(),
+            failure: None,
+            unmet: Vec::new(),
+            unanswered: self.unanswered.clone(),
+        }
+    }
+}
+
+/// The recognition section: per task, the annotated steps the default provider found in
+/// order (empty when it was not measured).
+fn recognition_table(tasks: &[grading::Task], rows: &[RecognitionRow]) -> String {
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "\n## Recognition (the default provider's, scored against the annotated steps, which only the evaluation reads)\n\n| task | demos | annotated steps | found in order | extra steps | exact sequences |\n|---|---|---|---|---|---|\n",
+    );
+    let mut all = RecognitionScore::default();
+    for task in tasks {
+        let mut s = RecognitionScore::default();
+        rows.iter().filter(|r| r.task == task.id()).for_each(|r| s.merge(&r.score));
+        all.merge(&s);
+        out.push_str(&recognition_line(task.id(), &s));
+    }
+    out.push_str(&recognition_line("**all**", &all));
+    out
+}
+
+fn recognition_line(name: &str, s: &RecognitionScore) -> String {
+    format!(
+        "| {name} | {} | {} | {} ({:.1} %) | {} | {} of {} |\n",
+        s.demos,
+        s.annotated,
+        s.found,
+        s.found_percent(),
+        s.extra,
+        s.exact,
+        s.demos
+    )
+}
+
+/// The oracle's section: the full pipeline answered by the oracle, per task (empty when it
+/// did not run).
+fn oracle_table(tasks: &[grading::Task], rows: &[TrialRow]) -> String {
+    let oracle: Vec<&TrialRow> = rows.iter().filter(|r| r.oracle).collect();
+    if oracle.is_empty() {
+        return String::new();
+    }
+    let mut out = format!(
+        "\n## Oracle: not a method\n\nThe full pipeline answered by {}. Its row is an upper bound and a regression test, not a result to compare.\n\n| task | method | F % | T % | C % |\n|---|---|---|---|---|\n",
+        pipeline::providers::builtin::ORACLE_LABEL
+    );
+    let mut all = Score::default();
+    for task in tasks {
+        let mut s = Score::default();
+        oracle.iter().filter(|r| r.task == task.id()).for_each(|r| s.add(&r.outcome()));
+        all.merge(&s);
+        let [f, t, c] = s.cells();
+        out.push_str(&format!("| {} | pddl-art (oracle) | {f} | {t} | {c} |\n", task.id()));
+    }
+    let [f, t, c] = all.cells();
+    out.push_str(&format!("| **average** | pddl-art (oracle) | {f} | {t} | {c} |\n"));
+    out
+}
+
 fn write_results(dir: &Path, table: &str, rows: &[TrialRow]) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create `{}`: {e}", dir.display()))?;
     let w = |name: &str, text: String| {
@@ -385,7 +499,14 @@ fn write_results(dir: &Path, table: &str, rows: &[TrialRow]) -> Result<(), Strin
         let unanswered = r.unanswered.as_deref().unwrap_or("").replace('"', "\"\"");
         csv.push_str(&format!(
             "{},{},{},{},{},{},{},{:.3},\"{failure}\",\"{unanswered}\"\n",
-            r.task, r.method, r.trial, r.found, r.trivial, r.aligned, r.plan_length, r.seconds
+            r.task,
+            if r.oracle { "pddl-art (oracle)" } else { r.method },
+            r.trial,
+            r.found,
+            r.trivial,
+            r.aligned,
+            r.plan_length,
+            r.seconds
         ));
     }
     w("results.csv", csv)?;

@@ -157,11 +157,22 @@ fn the_offline_bench_prints_table_ii() {
     assert!(stdout.contains("| **average** | pddl-art | 100 | 0 | 100 |"), "{stdout}");
     assert!(stdout.contains("| check-oil | nl2plan | n/a | n/a | n/a |"), "{stdout}");
     assert!(stdout.contains("n/a (nl2plan): NL2PLAN is a text-only baseline"), "{stdout}");
+    // Apart from the table: recognition scored against the annotations, and the oracle.
+    assert!(stdout.contains("## Recognition (the default provider's"), "{stdout}");
+    assert!(stdout.contains("| **all** | 2 | "), "{stdout}");
+    assert!(stdout.contains("## Oracle: not a method"), "{stdout}");
+    assert!(stdout.contains("| check-oil | pddl-art (oracle) | 100 | 0 | 100 |"), "{stdout}");
+    let (table, apart) = stdout.split_once("## Recognition").unwrap();
+    assert!(!table.contains("oracle"), "{table}");
+    assert!(apart.contains("| **average** | pddl-art (oracle) |"), "{apart}");
     let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 1 + 6, "{csv}");
+    assert_eq!(csv.lines().count(), 1 + 6 + 2, "{csv}");
+    assert_eq!(csv.matches(",pddl-art (oracle),").count(), 2, "{csv}");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
-    assert_eq!(json.as_array().unwrap().len(), 6);
+    let rows = json.as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    assert_eq!(rows.iter().filter(|r| r["oracle"] == true).count(), 2);
     assert!(stdout.contains("Provider: builtin (offline, no model: finds the demonstrated steps"));
     // Perturbed scenes, and the oracle, labelled as not a method.
     let o = run(&[
@@ -192,6 +203,8 @@ fn the_offline_bench_prints_table_ii() {
     ]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("**Not a method:** this provider reads"), "{stdout}");
+    // The oracle's own bench has no second oracle row and no recognition to score.
+    assert!(!stdout.contains("## Oracle") && !stdout.contains("## Recognition"), "{stdout}");
     assert!(stdout.contains("Provider: oracle (offline: reads the demo's annotated"), "{stdout}");
     let o = run(&["bench", "--tasks", "nope", "--trials", "1"]);
     assert_eq!(o.status.code(), Some(23));

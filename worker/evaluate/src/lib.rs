@@ -204,6 +204,62 @@ pub async fn trial(
     }
 }
 
+/// How recognised steps compare with a demonstration's annotated ones (grading data: only
+/// the evaluation reads them).
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RecognitionScore {
+    /// Demonstrations compared.
+    pub demos: usize,
+    /// Annotated steps.
+    pub annotated: usize,
+    /// Annotated steps found in order (the longest common subsequence of the two step
+    /// sequences).
+    pub found: usize,
+    /// Recognised steps beyond those.
+    pub extra: usize,
+    /// Demonstrations whose recognised steps are exactly the annotated ones.
+    pub exact: usize,
+}
+
+impl RecognitionScore {
+    /// The score of one demonstration: `annotated` steps against the `recognised` ones.
+    pub fn of(annotated: &[String], recognised: &[String]) -> RecognitionScore {
+        let same = |a: &String, b: &String| a.eq_ignore_ascii_case(b);
+        let mut row = vec![0usize; recognised.len() + 1];
+        for x in annotated {
+            let mut diagonal = 0;
+            for (j, y) in recognised.iter().enumerate() {
+                let above = row[j + 1];
+                row[j + 1] = if same(x, y) { diagonal + 1 } else { above.max(row[j]) };
+                diagonal = above;
+            }
+        }
+        let found = row[recognised.len()];
+        let exact = annotated.len() == recognised.len() && found == annotated.len();
+        RecognitionScore {
+            demos: 1,
+            annotated: annotated.len(),
+            found,
+            extra: recognised.len() - found,
+            exact: usize::from(exact),
+        }
+    }
+
+    /// Adds another score's counts.
+    pub fn merge(&mut self, other: &RecognitionScore) {
+        self.demos += other.demos;
+        self.annotated += other.annotated;
+        self.found += other.found;
+        self.extra += other.extra;
+        self.exact += other.exact;
+    }
+
+    /// The share of annotated steps found in order, percent (100 when there were none).
+    pub fn found_percent(&self) -> f64 {
+        if self.annotated == 0 { 100.0 } else { 100.0 * self.found as f64 / self.annotated as f64 }
+    }
+}
+
 /// Per task and method, the share of trials with F, T and C.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Score {
@@ -261,7 +317,7 @@ impl Score {
 
 #[cfg(test)]
 mod tests {
-    use super::empty_plan_block;
+    use super::{RecognitionScore, empty_plan_block};
 
     #[test]
     fn only_an_empty_plan_block_is_a_trivial_direct_plan() {
@@ -270,5 +326,23 @@ mod tests {
         assert!(!empty_plan_block("```plan\n(move_to cup)\n```"));
         assert!(!empty_plan_block("I cannot tell what to do."));
         assert!(!empty_plan_block("```json\n{}\n```"));
+    }
+
+    #[test]
+    fn recognition_counts_the_annotated_steps_found_in_order() {
+        let steps = |s: &str| -> Vec<String> { s.split(',').map(str::to_string).collect() };
+        let truth = steps("(grasp a),(place a t),(grasp b)");
+        assert_eq!(
+            RecognitionScore::of(&truth, &steps("(GRASP a),(place a t),(grasp b)")),
+            RecognitionScore { demos: 1, annotated: 3, found: 3, extra: 0, exact: 1 }
+        );
+        // One step missed, one out of order, one extra.
+        let s = RecognitionScore::of(&truth, &steps("(grasp b),(grasp a),(look a)"));
+        assert_eq!(s, RecognitionScore { demos: 1, annotated: 3, found: 1, extra: 2, exact: 0 });
+        let mut all = s.clone();
+        all.merge(&RecognitionScore::of(&truth, &truth));
+        assert_eq!((all.demos, all.found, all.annotated, all.exact), (2, 4, 6, 1));
+        assert!((all.found_percent() - 200.0 / 3.0).abs() < 1e-9);
+        assert_eq!(RecognitionScore::of(&[], &[]).found_percent(), 100.0);
     }
 }
