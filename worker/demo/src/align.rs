@@ -3,7 +3,9 @@
 //! expressed in the frame of the step's object at its initial pose, is searched for in the
 //! demonstration, expressed the same way, by subsequence DTW. Steps are matched in plan
 //! order and each search starts where the previous match ended, so the segments are
-//! monotone (the demonstration does the actions in the plan's order).
+//! monotone (the demonstration does the actions in the plan's order). A step that carries
+//! its object is matched only where the demonstration moves that object too: relative to
+//! where each started, placing one item looks much like placing the next.
 
 use serde::{Deserialize, Serialize};
 
@@ -184,6 +186,36 @@ impl<'a> Aligner<'a> {
             _ => (self.from + after.start, self.from + after.end, after, true),
         };
         let mut cost = f64::from(m.cost) / query.len() as f64;
+        // A step that carries its object is not the demonstrated motion of another object's
+        // (placing one item on the counter looks, relative to where it started, much like
+        // placing the next): where the match leaves the object where it is, the step is
+        // searched for only where the demonstration moves that object.
+        if let Some((name, index)) = &frame {
+            let exec_pose = |i: usize| {
+                execution
+                    .samples
+                    .get(i)
+                    .and_then(|s| s.objects.get(*index))
+                    .map(PoseRecord::from_pose7)
+            };
+            let demo_pose = |i: usize| demo.trajectory.get(i).and_then(|p| p.objects.get(name));
+            let carried = displacement(exec_pose(start).as_ref(), exec_pose(end).as_ref())
+                .is_some_and(|d| d > CARRIED_M);
+            if carried && !moved(demo_pose(a), demo_pose(b)) {
+                let mut best: Option<(usize, usize, f64)> = None;
+                for (lo, hi) in carrying_windows(demo, name, query.len()) {
+                    let w = subsequence_dtw(&whole[lo..=hi], &query, weights).map_err(dtw_err)?;
+                    let c = f64::from(w.cost) / query.len() as f64;
+                    if best.is_none_or(|(_, _, b)| c < b) {
+                        best = Some((lo + w.start, lo + w.end, c));
+                    }
+                }
+                if let Some((wa, wb, c)) = best {
+                    (a, b, cost) = (wa, wb, c);
+                    in_order = wa >= self.from;
+                }
+            }
+        }
         let mut tail_from = None;
         // Where a step starts depends on where the previous one ended: done in another order
         // than demonstrated, a motion's approach differs while its end (reaching the same
@@ -259,15 +291,53 @@ fn step_object(step: &str, demo: &Demo, scene: &SceneSpec) -> Option<(String, us
 /// How far an object must be displaced to count as moved, metres.
 const MOVED_M: f64 = 0.02;
 
+/// How far a step must displace its object to count as carrying it, metres (well above
+/// [`MOVED_M`], so that jitter cannot make a step carry what a demo segment leaves alone).
+const CARRIED_M: f64 = 0.05;
+
+/// An object displaced at least [`MOTION_M`] over [`MOTION_SPAN_SAMPLES`] samples is in
+/// motion (over one sample, sensor noise looks like motion: a human-styled demo's is up to
+/// 0.8 mm per axis).
+const MOTION_M: f64 = 0.01;
+/// See [`MOTION_M`].
+const MOTION_SPAN_SAMPLES: usize = 10;
+
+/// Pauses in an object's motion up to this many samples long join its two motions.
+const MOTION_GAP_SAMPLES: usize = 15;
+
+/// How far an object is displaced between two of its poses (unknown poses: `None`).
+fn displacement(from: Option<&PoseRecord>, to: Option<&PoseRecord>) -> Option<f64> {
+    let (a, b) = (from?, to?);
+    let d: f64 = a.xyz_m.iter().zip(&b.xyz_m).map(|(x, y)| (x - y) * (x - y)).sum();
+    Some(d.sqrt())
+}
+
 /// Whether an object moved between two of its poses (unknown poses: no).
 fn moved(from: Option<&PoseRecord>, to: Option<&PoseRecord>) -> bool {
-    match (from, to) {
-        (Some(a), Some(b)) => {
-            let d: f64 = a.xyz_m.iter().zip(&b.xyz_m).map(|(x, y)| (x - y) * (x - y)).sum();
-            d.sqrt() > MOVED_M
+    displacement(from, to).is_some_and(|d| d > MOVED_M)
+}
+
+/// The demo sample ranges `[lo, hi]` (inclusive) around each of `name`'s motions that
+/// carry it at least [`CARRIED_M`], widened by `pad` samples on either side (a step's
+/// approach and retreat lie outside its object's motion).
+fn carrying_windows(demo: &Demo, name: &str, pad: usize) -> Vec<(usize, usize)> {
+    let pose = |i: usize| demo.trajectory.get(i).and_then(|p| p.objects.get(name));
+    let mut runs: Vec<(usize, usize)> = Vec::new();
+    for k in MOTION_SPAN_SAMPLES..demo.trajectory.len() {
+        let from = k - MOTION_SPAN_SAMPLES;
+        if displacement(pose(from), pose(k)).is_none_or(|d| d < MOTION_M) {
+            continue;
         }
-        _ => false,
+        match runs.last_mut() {
+            Some((_, end)) if from <= *end + MOTION_GAP_SAMPLES => *end = k,
+            _ => runs.push((from, k)),
+        }
     }
+    let last = demo.trajectory.len().saturating_sub(1);
+    runs.into_iter()
+        .filter(|&(a, b)| displacement(pose(a), pose(b)).is_some_and(|d| d > CARRIED_M))
+        .map(|(a, b)| (a.saturating_sub(pad), (b + pad).min(last)))
+        .collect()
 }
 
 /// A trajectory point's end-effector pose and gripper opening, as DTW compares them.

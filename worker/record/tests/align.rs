@@ -57,20 +57,18 @@ fn every_action_is_found_in_a_styled_demo() {
     );
 }
 
-/// A plan in another order than the demonstration (cooking prep I with the cabinet emptied
-/// before the fridge): most steps still find their demonstrated motion, a step whose whole
-/// motion matches nothing is found by its second half, and every match that counts lies
-/// on a demonstrated step of the same name (no step is matched onto a different action).
-#[test]
-fn a_reordered_plan_still_finds_its_steps() {
-    let task = builtin_tasks().unwrap().into_iter().find(|t| t.id() == "cooking-prep-1").unwrap();
+/// The plan of `task_id` with the fridge block and the cabinet block of its expert plan
+/// exchanged, executed, and its steps matched against a human-styled demo (seed 0): the
+/// segments and the demo's annotated steps.
+fn reordered(task_id: &str) -> (Vec<demo::Segment>, demo::Annotations) {
+    let task = builtin_tasks().unwrap().into_iter().find(|t| t.id() == task_id).unwrap();
     let expert = &task.grading.spec.expert_plan;
-    // The fridge block and the cabinet block of the expert plan, exchanged.
-    let split = expert.iter().position(|s| s == "(move_to fridge)").unwrap();
+    let fridge = expert.iter().position(|s| s == "(move_to fridge)").unwrap();
     let cabinet = expert.iter().position(|s| s == "(move_to cabinet)").unwrap();
-    let mut plan: Vec<String> = expert[..split].to_vec();
-    plan.extend_from_slice(&expert[cabinet..]);
-    plan.extend_from_slice(&expert[split..cabinet]);
+    let (first, second) = (fridge.min(cabinet), fridge.max(cabinet));
+    let mut plan: Vec<String> = expert[..first].to_vec();
+    plan.extend_from_slice(&expert[second..]);
+    plan.extend_from_slice(&expert[first..second]);
     let steps: Vec<sim::Step> =
         plan.iter().map(|s| sim::Step::parse_lowercase(s).unwrap()).collect();
     let graded = task.run(&steps).unwrap();
@@ -81,15 +79,51 @@ fn a_reordered_plan_still_finds_its_steps() {
     let frames = vec![Vec::new(); d.frame_samples.len()];
     let demo::DemoFile { demo, annotations } = d.finish(frames).unwrap();
     let segments = align(&demo, &task.scenario.scene, &execution, &Weights::default()).unwrap();
-    let counted: Vec<_> =
-        segments.iter().filter(|s| s.cost_per_sample <= demo::align::MAX_MATCH_COST).collect();
-    assert!(counted.len() >= 17, "{} of {} steps matched", counted.len(), segments.len());
-    assert!(counted.iter().any(|s| s.tail_from.is_some()), "no step was found by its second half");
-    for s in counted {
+    (segments, annotations)
+}
+
+/// The matches that count (cost within [`demo::align::MAX_MATCH_COST`]) of the steps that
+/// `which` selects, each checked to lie on a demonstrated step of the same name (not on a
+/// different action, nor on the same action on another object).
+fn counted_on_their_steps(
+    segments: &[demo::Segment],
+    annotations: &demo::Annotations,
+    which: impl Fn(&str) -> bool,
+) -> Vec<demo::Segment> {
+    let counted: Vec<demo::Segment> = segments
+        .iter()
+        .filter(|s| s.cost_per_sample <= demo::align::MAX_MATCH_COST)
+        .cloned()
+        .collect();
+    for s in counted.iter().filter(|s| which(&s.step)) {
         let on_same_step = annotations
             .steps
             .iter()
             .any(|t| t.step == s.step && s.demo[0] <= t.end + 30 && s.demo[1] + 30 >= t.start);
-        assert!(on_same_step, "{} matched onto {:?}, which is another action", s.step, s.demo);
+        assert!(on_same_step, "{} matched onto {:?}, which is another step", s.step, s.demo);
     }
+    counted
+}
+
+/// A plan in another order than the demonstration (cooking prep I with the cabinet emptied
+/// before the fridge): most steps still find their demonstrated motion, a step whose whole
+/// motion matches nothing is found by its second half, and every match that counts lies
+/// on a demonstrated step of the same name.
+#[test]
+fn a_reordered_plan_still_finds_its_steps() {
+    let (segments, annotations) = reordered("cooking-prep-1");
+    let counted = counted_on_their_steps(&segments, &annotations, |_| true);
+    assert!(counted.len() >= 17, "{} of {} steps matched", counted.len(), segments.len());
+    assert!(counted.iter().any(|s| s.tail_from.is_some()), "no step was found by its second half");
+}
+
+/// Cooking prep II in the other order: an item placed on the counter is not matched onto
+/// the demonstrated placing of another item (its motion, relative to where each started,
+/// looks alike), but where the demonstration carries that item. (A `move_to` may still
+/// match the approach to a neighbouring item on the same shelf: see issue 12's note.)
+#[test]
+fn a_carried_item_is_matched_where_the_demo_carries_it() {
+    let (segments, annotations) = reordered("cooking-prep-2");
+    let counted = counted_on_their_steps(&segments, &annotations, |s| s.starts_with("(place "));
+    assert!(counted.len() >= 30, "{} of {} steps matched", counted.len(), segments.len());
 }
