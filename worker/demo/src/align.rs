@@ -191,17 +191,10 @@ impl<'a> Aligner<'a> {
         // placing the next): where the match leaves the object where it is, the step is
         // searched for only where the demonstration moves that object.
         if let Some((name, index)) = &frame {
-            let exec_pose = |i: usize| {
-                execution
-                    .samples
-                    .get(i)
-                    .and_then(|s| s.objects.get(*index))
-                    .map(PoseRecord::from_pose7)
-            };
-            let demo_pose = |i: usize| demo.trajectory.get(i).and_then(|p| p.objects.get(name));
-            let carried = displacement(exec_pose(start).as_ref(), exec_pose(end).as_ref())
+            let exec = |i: usize| exec_pose(execution, *index, i);
+            let carried = displacement(exec(start).as_ref(), exec(end).as_ref())
                 .is_some_and(|d| d > CARRIED_M);
-            if carried && !moved(demo_pose(a), demo_pose(b)) {
+            if carried && !moved(demo_pose(demo, name, a), demo_pose(demo, name, b)) {
                 let mut best: Option<(usize, usize, f64)> = None;
                 for (lo, hi) in carrying_windows(demo, name, query.len()) {
                     let w = subsequence_dtw(&whole[lo..=hi], &query, weights).map_err(dtw_err)?;
@@ -228,19 +221,10 @@ impl<'a> Aligner<'a> {
             // segment exactly when it moves in the step (placing one item where another was
             // placed looks the same relative to where the first one started).
             let same_handling = frame.as_ref().is_none_or(|(name, index)| {
-                let demo_moved = moved(
-                    demo.trajectory.get(tail.start).and_then(|p| p.objects.get(name)),
-                    demo.trajectory.get(tail.end).and_then(|p| p.objects.get(name)),
-                );
-                let exec_pose = |i: usize| {
-                    execution
-                        .samples
-                        .get(i)
-                        .and_then(|s| s.objects.get(*index))
-                        .map(PoseRecord::from_pose7)
-                };
-                let exec_moved = moved(exec_pose(start).as_ref(), exec_pose(end).as_ref());
-                demo_moved == exec_moved
+                let demo_moved =
+                    moved(demo_pose(demo, name, tail.start), demo_pose(demo, name, tail.end));
+                let exec = |i: usize| exec_pose(execution, *index, i);
+                demo_moved == moved(exec(start).as_ref(), exec(end).as_ref())
             });
             if tail_cost < cost && tail.end > tail.start + 1 && same_handling {
                 (a, b, cost, tail_from) = (tail.start, tail.end, tail_cost, Some(start + half));
@@ -288,6 +272,16 @@ fn step_object(step: &str, demo: &Demo, scene: &SceneSpec) -> Option<(String, us
     })
 }
 
+/// The pose of the scene's object `index` at execution sample `i`.
+fn exec_pose(execution: &Execution, index: usize, i: usize) -> Option<PoseRecord> {
+    execution.samples.get(i).and_then(|s| s.objects.get(index)).map(PoseRecord::from_pose7)
+}
+
+/// The pose of the tracked object `name` at demo sample `i`.
+fn demo_pose<'d>(demo: &'d Demo, name: &str, i: usize) -> Option<&'d PoseRecord> {
+    demo.trajectory.get(i).and_then(|p| p.objects.get(name))
+}
+
 /// How far an object must be displaced to count as moved, metres.
 const MOVED_M: f64 = 0.02;
 
@@ -321,7 +315,7 @@ fn moved(from: Option<&PoseRecord>, to: Option<&PoseRecord>) -> bool {
 /// carry it at least [`CARRIED_M`], widened by `pad` samples on either side (a step's
 /// approach and retreat lie outside its object's motion).
 fn carrying_windows(demo: &Demo, name: &str, pad: usize) -> Vec<(usize, usize)> {
-    let pose = |i: usize| demo.trajectory.get(i).and_then(|p| p.objects.get(name));
+    let pose = |i: usize| demo_pose(demo, name, i);
     let mut runs: Vec<(usize, usize)> = Vec::new();
     for k in MOTION_SPAN_SAMPLES..demo.trajectory.len() {
         let from = k - MOTION_SPAN_SAMPLES;

@@ -6,7 +6,7 @@ use pddl::ast::{Atom, Term};
 
 use super::FileKind;
 use super::candidate::{Candidate, Change};
-use super::parsed::{Parsed, key, span_range};
+use super::parsed::{AtomUse, Parsed, key, span_range};
 
 impl Parsed<'_> {
     /// Misspellings of `name` that are not declared predicates, as models make them:
@@ -88,26 +88,7 @@ impl Parsed<'_> {
                 variants.push(args);
             }
             for args in variants {
-                let wrong =
-                    Atom { pred: u.atom.pred.clone(), args: args.into(), span: u.atom.span };
-                let (was, now) = (u.atom.to_string(), wrong.to_string());
-                out.push(Candidate {
-                    changes: vec![Change {
-                        file: FileKind::Domain,
-                        range: span_range(u.atom.span),
-                        text: now.clone(),
-                    }],
-                    description: format!(
-                        "wrote `{now}` for `{was}` in the {} of `{}`",
-                        u.place.words(),
-                        u.action.name
-                    ),
-                    action: Some(u.action.name.to_string()),
-                    predicates: vec![key(&u.atom.pred)],
-                    atoms: vec![was],
-                    introduced: Some(now),
-                    ..Candidate::default()
-                });
+                out.push(rewritten(&u, args));
             }
         }
         out
@@ -127,25 +108,7 @@ impl Parsed<'_> {
             };
             let mut swapped = args.to_vec();
             swapped.swap(i, j);
-            let wrong = Atom { pred: u.atom.pred.clone(), args: swapped.into(), span: u.atom.span };
-            let (was, now) = (u.atom.to_string(), wrong.to_string());
-            out.push(Candidate {
-                changes: vec![Change {
-                    file: FileKind::Domain,
-                    range: span_range(u.atom.span),
-                    text: now.clone(),
-                }],
-                description: format!(
-                    "wrote `{now}` for `{was}` in the {} of `{}`",
-                    u.place.words(),
-                    u.action.name
-                ),
-                action: Some(u.action.name.to_string()),
-                predicates: vec![key(&u.atom.pred)],
-                atoms: vec![was],
-                introduced: Some(now),
-                ..Candidate::default()
-            });
+            out.push(rewritten(&u, swapped));
         }
         out
     }
@@ -190,5 +153,28 @@ impl Parsed<'_> {
             }
         }
         out
+    }
+}
+
+/// The atom use `u` written with the arguments `args` instead.
+fn rewritten(u: &AtomUse<'_>, args: Vec<Term>) -> Candidate {
+    let wrong = Atom { pred: u.atom.pred.clone(), args: args.into(), span: u.atom.span };
+    let (was, now) = (u.atom.to_string(), wrong.to_string());
+    Candidate {
+        changes: vec![Change {
+            file: FileKind::Domain,
+            range: span_range(u.atom.span),
+            text: now.clone(),
+        }],
+        description: format!(
+            "wrote `{now}` for `{was}` in the {} of `{}`",
+            u.place.words(),
+            u.action.name
+        ),
+        action: Some(u.action.name.to_string()),
+        predicates: vec![key(&u.atom.pred)],
+        atoms: vec![was],
+        introduced: Some(now),
+        ..Candidate::default()
     }
 }
