@@ -3,9 +3,10 @@
 //! expressed in the frame of the step's object at its initial pose, is searched for in the
 //! demonstration, expressed the same way, by subsequence DTW. Steps are matched in plan
 //! order and each search starts where the previous match ended, so the segments are
-//! monotone (the demonstration does the actions in the plan's order). A step that carries
-//! its object is matched only where the demonstration moves that object too: relative to
-//! where each started, placing one item looks much like placing the next.
+//! monotone (the demonstration does the actions in the plan's order). A match must end with
+//! the tool where the step leaves it relative to its object: relative to where each
+//! started, placing one item looks much like placing the next, and reaching for one jar
+//! like reaching for its neighbour.
 
 use serde::{Deserialize, Serialize};
 
@@ -141,6 +142,49 @@ impl<'a> Aligner<'a> {
         Ok(Aligner { demo, scene, execution, weights, demo_world, exec_world, from: 0, next: 0 })
     }
 
+    /// Where the tool centre point is at execution sample `k`, in the frame of the scene's
+    /// object `index` there.
+    fn exec_tool_offset(&self, index: usize, k: usize) -> Option<[f32; 3]> {
+        let p = self.execution.samples.get(k)?.objects.get(index)?;
+        let object =
+            Pose { translation_m: [p[0], p[1], p[2]], rotation_xyzw: [p[3], p[4], p[5], p[6]] };
+        Some(object.inverse().transform_point(self.exec_world.get(k)?.position_m))
+    }
+
+    /// Where the tool centre point is at demo sample `k`, in the frame of the tracked object
+    /// `name` there.
+    fn demo_tool_offset(&self, name: &str, k: usize) -> Option<[f32; 3]> {
+        let object = demo_pose(self.demo, name, k)?.to_pose();
+        Some(object.inverse().transform_point(self.demo_world.get(k)?.position_m))
+    }
+
+    /// Whether the tool is at `want` relative to `name` within [`END_SLACK_SAMPLES`] of demo
+    /// sample `k` (a match's end may land on the release before a short retreat, or after).
+    fn ends_near(&self, name: &str, want: [f32; 3], k: usize) -> bool {
+        (k.saturating_sub(END_SLACK_SAMPLES)..=k + END_SLACK_SAMPLES)
+            .any(|i| self.demo_tool_offset(name, i).is_some_and(|o| near(o, want)))
+    }
+
+    /// The demo sample ranges `[lo, hi]` (inclusive) that end where the tool is at `want`
+    /// relative to `name` (within [`END_OFFSET_M`]), reaching back `2 * len` samples before
+    /// each such stretch (a demonstrated step may be slower than the executed one).
+    fn ending_windows(&self, name: &str, want: [f32; 3], len: usize) -> Vec<(usize, usize)> {
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        for k in 0..self.demo_world.len() {
+            if !self.demo_tool_offset(name, k).is_some_and(|o| near(o, want)) {
+                continue;
+            }
+            match runs.last_mut() {
+                Some((_, end)) if k <= *end + 1 => *end = k,
+                _ => runs.push((k, k)),
+            }
+        }
+        let last = self.demo_world.len().saturating_sub(1);
+        runs.into_iter()
+            .map(|(a, b)| (a.saturating_sub(2 * len), (b + END_SLACK_SAMPLES).min(last)))
+            .collect()
+    }
+
     /// The segment of step `k` (from 0), `record`.
     fn segment(&mut self, k: usize, record: &StepRecord) -> Result<Segment, AlignError> {
         let (demo, scene, execution, weights) =
@@ -186,27 +230,40 @@ impl<'a> Aligner<'a> {
             _ => (self.from + after.start, self.from + after.end, after, true),
         };
         let mut cost = f64::from(m.cost) / query.len() as f64;
-        // A step that carries its object is not the demonstrated motion of another object's
-        // (placing one item on the counter looks, relative to where it started, much like
-        // placing the next): where the match leaves the object where it is, the step is
-        // searched for only where the demonstration moves that object.
-        if let Some((name, index)) = &frame {
+        // Relative to where each started, another object's motion can look alike: placing
+        // one item on the counter like placing the next, reaching for one jar like reaching
+        // for its neighbour. A step that carries its object is therefore searched for only
+        // where the demonstration moves that object; any other step only where the tool
+        // ends where the step leaves it relative to its object (at the pre-grasp pose).
+        let carried = frame.as_ref().is_some_and(|(_, index)| {
             let exec = |i: usize| exec_pose(execution, *index, i);
-            let carried = displacement(exec(start).as_ref(), exec(end).as_ref())
-                .is_some_and(|d| d > CARRIED_M);
-            if carried && !moved(demo_pose(demo, name, a), demo_pose(demo, name, b)) {
-                let mut best: Option<(usize, usize, f64)> = None;
-                for (lo, hi) in carrying_windows(demo, name, query.len()) {
-                    let w = subsequence_dtw(&whole[lo..=hi], &query, weights).map_err(dtw_err)?;
-                    let c = f64::from(w.cost) / query.len() as f64;
-                    if best.is_none_or(|(_, _, b)| c < b) {
-                        best = Some((lo + w.start, lo + w.end, c));
-                    }
+            displacement(exec(start).as_ref(), exec(end).as_ref()).is_some_and(|d| d > CARRIED_M)
+        });
+        let want = frame.as_ref().and_then(|(_, index)| self.exec_tool_offset(*index, end));
+        // Whether a match ending at demo sample `k` ends the step as it is executed.
+        let ends_right = |k: usize| {
+            carried
+                || frame.as_ref().zip(want).is_none_or(|((name, _), o)| self.ends_near(name, o, k))
+        };
+        if let Some((name, _)) = &frame {
+            let windows = match want {
+                _ if carried => (!moved(demo_pose(demo, name, a), demo_pose(demo, name, b)))
+                    .then(|| carrying_windows(demo, name, query.len())),
+                Some(want) => (!self.ends_near(name, want, b))
+                    .then(|| self.ending_windows(name, want, query.len())),
+                None => None,
+            };
+            let mut best: Option<(usize, usize, f64)> = None;
+            for (lo, hi) in windows.unwrap_or_default() {
+                let w = subsequence_dtw(&whole[lo..=hi], &query, weights).map_err(dtw_err)?;
+                let c = f64::from(w.cost) / query.len() as f64;
+                if ends_right(lo + w.end) && best.is_none_or(|(_, _, b)| c < b) {
+                    best = Some((lo + w.start, lo + w.end, c));
                 }
-                if let Some((wa, wb, c)) = best {
-                    (a, b, cost) = (wa, wb, c);
-                    in_order = wa >= self.from;
-                }
+            }
+            if let Some((wa, wb, c)) = best {
+                (a, b, cost) = (wa, wb, c);
+                in_order = wa >= self.from;
             }
         }
         let mut tail_from = None;
@@ -226,7 +283,11 @@ impl<'a> Aligner<'a> {
                 let exec = |i: usize| exec_pose(execution, *index, i);
                 demo_moved == moved(exec(start).as_ref(), exec(end).as_ref())
             });
-            if tail_cost < cost && tail.end > tail.start + 1 && same_handling {
+            if tail_cost < cost
+                && tail.end > tail.start + 1
+                && same_handling
+                && ends_right(tail.end)
+            {
                 (a, b, cost, tail_from) = (tail.start, tail.end, tail_cost, Some(start + half));
                 // A partial match is weaker evidence: the next search does not start there.
                 in_order = false;
@@ -285,6 +346,11 @@ fn demo_pose<'d>(demo: &'d Demo, name: &str, i: usize) -> Option<&'d PoseRecord>
 /// How far an object must be displaced to count as moved, metres.
 const MOVED_M: f64 = 0.02;
 
+/// How far apart two tool positions relative to an object may be and still be the same way
+/// of ending a step, metres: above a human-styled demo's approach offsets (3.5 cm sideways,
+/// jitter, noise), below the spacing of neighbouring items (12 cm on the kitchen's shelf).
+const END_OFFSET_M: f32 = 0.06;
+
 /// How far a step must displace its object to count as carrying it, metres (well above
 /// [`MOVED_M`], so that jitter cannot make a step carry what a demo segment leaves alone).
 const CARRIED_M: f64 = 0.05;
@@ -332,6 +398,15 @@ fn carrying_windows(demo: &Demo, name: &str, pad: usize) -> Vec<(usize, usize)> 
         .filter(|&(a, b)| displacement(pose(a), pose(b)).is_some_and(|d| d > CARRIED_M))
         .map(|(a, b)| (a.saturating_sub(pad), (b + pad).min(last)))
         .collect()
+}
+
+/// How many samples (at 30 Hz) a match's end may be from where the tool ends the step.
+const END_SLACK_SAMPLES: usize = 15;
+
+/// Whether two tool positions relative to an object are within [`END_OFFSET_M`].
+fn near(a: [f32; 3], b: [f32; 3]) -> bool {
+    let d: f32 = a.iter().zip(&b).map(|(x, y)| (x - y) * (x - y)).sum();
+    d.sqrt() <= END_OFFSET_M
 }
 
 /// A trajectory point's end-effector pose and gripper opening, as DTW compares them.

@@ -117,13 +117,13 @@ fn a_reordered_plan_still_finds_its_steps() {
     assert!(counted.iter().any(|s| s.tail_from.is_some()), "no step was found by its second half");
 }
 
-/// Cooking prep II in the other order: an item placed on the counter is not matched onto
-/// the demonstrated placing of another item (its motion, relative to where each started,
-/// looks alike), but where the demonstration carries that item. (A `move_to` may still
-/// match the approach to a neighbouring item on the same shelf: see issue 12's note.)
+/// Cooking prep II in the other order: no step is matched onto the same action on another
+/// object, though relative to where each started, placing one item on the counter looks
+/// much like placing the next, and reaching for one jar on the shelf like reaching for its
+/// neighbour.
 #[test]
-fn a_carried_item_is_matched_where_the_demo_carries_it() {
+fn no_step_is_matched_onto_another_objects_motion() {
     let (segments, annotations) = reordered("cooking-prep-2");
-    let counted = counted_on_their_steps(&segments, &annotations, |s| s.starts_with("(place "));
+    let counted = counted_on_their_steps(&segments, &annotations, |_| true);
     assert!(counted.len() >= 30, "{} of {} steps matched", counted.len(), segments.len());
 }
