@@ -145,9 +145,7 @@ impl<'a> Aligner<'a> {
     /// Where the tool centre point is at execution sample `k`, in the frame of the scene's
     /// object `index` there.
     fn exec_tool_offset(&self, index: usize, k: usize) -> Option<[f32; 3]> {
-        let p = self.execution.samples.get(k)?.objects.get(index)?;
-        let object =
-            Pose { translation_m: [p[0], p[1], p[2]], rotation_xyzw: [p[3], p[4], p[5], p[6]] };
+        let object = exec_pose(self.execution, index, k)?.to_pose();
         Some(object.inverse().transform_point(self.exec_world.get(k)?.position_m))
     }
 
@@ -204,13 +202,11 @@ impl<'a> Aligner<'a> {
                     .first()
                     .and_then(|p| p.objects.get(name))
                     .map_or(Pose::IDENTITY, PoseRecord::to_pose),
-                execution.samples.first().and_then(|s| s.objects.get(*index)).map_or(
-                    Pose::IDENTITY,
-                    |p| Pose {
-                        translation_m: [p[0], p[1], p[2]],
-                        rotation_xyzw: [p[3], p[4], p[5], p[6]],
-                    },
-                ),
+                execution
+                    .samples
+                    .first()
+                    .and_then(|s| s.objects.get(*index))
+                    .map_or(Pose::IDENTITY, |p| PoseRecord::from_pose7(p).to_pose()),
             ),
             None => (Pose::IDENTITY, Pose::IDENTITY),
         };
@@ -246,12 +242,12 @@ impl<'a> Aligner<'a> {
                 || frame.as_ref().zip(want).is_none_or(|((name, _), o)| self.ends_near(name, o, k))
         };
         if let Some((name, _)) = &frame {
-            let windows = match want {
-                _ if carried => (!moved(demo_pose(demo, name, a), demo_pose(demo, name, b)))
-                    .then(|| carrying_windows(demo, name, query.len())),
-                Some(want) => (!self.ends_near(name, want, b))
-                    .then(|| self.ending_windows(name, want, query.len())),
-                None => None,
+            let windows = if carried {
+                (!moved(demo_pose(demo, name, a), demo_pose(demo, name, b)))
+                    .then(|| carrying_windows(demo, name, query.len()))
+            } else {
+                want.filter(|&o| !self.ends_near(name, o, b))
+                    .map(|o| self.ending_windows(name, o, query.len()))
             };
             let mut best: Option<(usize, usize, f64)> = None;
             for (lo, hi) in windows.unwrap_or_default() {
