@@ -10,6 +10,7 @@ use sim::geometry::ToPose;
 
 use crate::error::InduceError;
 use crate::geometry::{V3, from_f32, rotate};
+use crate::learned::{Box3, LearnedPlaces};
 use crate::types::{MOVABLE, PLACE, TypeId, Types};
 
 /// The most objects and places a demonstration may name.
@@ -33,9 +34,11 @@ pub(crate) struct Door {
     pub articulation: String,
     /// Where its handle is, when the scene says.
     pub geometry: Option<DoorGeometry>,
-    /// The angle it counts as open beyond, radians.
+    /// The angle it is closed at, radians (0 in a scene; the first sample's when learned).
+    pub closed_rad: f64,
+    /// How far from closed it counts as open, radians...
     pub open_above_rad: f64,
-    /// The angle it counts as closed again below, radians.
+    /// ...and how near it counts as closed again, radians.
     pub closed_below_rad: f64,
 }
 
@@ -80,8 +83,8 @@ pub(crate) enum Shape {
     },
     /// A container, with its interior box if the scene gives it and its door if it has one.
     Container {
-        /// Interior centre and half extents, metres.
-        interior_m: Option<(V3, V3)>,
+        /// Its interior.
+        interior_m: Option<Box3>,
         /// The door.
         door: Option<Door>,
     },
@@ -164,6 +167,7 @@ fn place_shape(kind: &PlaceKind, name: &str, articulations: &[String]) -> Shape 
                     door_thresholds(Some(f64::from(d.open_angle_rad)));
                 Some(Door {
                     articulation: articulation.clone(),
+                    closed_rad: 0.0,
                     geometry: Some(DoorGeometry {
                         hinge_m: from_f32(d.hinge_m),
                         axis: crate::geometry::unit(from_f32(d.axis)),
@@ -174,7 +178,7 @@ fn place_shape(kind: &PlaceKind, name: &str, articulations: &[String]) -> Shape 
                 })
             });
             Shape::Container {
-                interior_m: Some((
+                interior_m: Some(Box3::aligned(
                     from_f32(*interior_center_m),
                     from_f32(*interior_half_extents_m),
                 )),
@@ -267,6 +271,7 @@ impl Universe {
                 let (open_above_rad, closed_below_rad) = door_thresholds(None);
                 let door = Door {
                     articulation: a.clone(),
+                    closed_rad: 0.0,
                     geometry: None,
                     open_above_rad,
                     closed_below_rad,
@@ -331,6 +336,25 @@ impl Universe {
                     e.ty = subtypes[n];
                 }
             }
+        }
+    }
+
+    /// Gives the doors what `learned` found out about them: their closed angle, how far from
+    /// it they count as open (60 % of the farthest they turned, closed again below 40 %),
+    /// their hinge and handle, and the space they shut.
+    pub(crate) fn learn_doors(&mut self, learned: &LearnedPlaces) {
+        for e in &mut self.entities {
+            let Shape::Container { interior_m, door: Some(door) } = &mut e.shape else {
+                continue;
+            };
+            let Some(l) = learned.doors.get(&door.articulation) else { continue };
+            door.closed_rad = l.closed_rad;
+            if l.excursion_rad >= crate::learned::DOOR_TURN_RAD {
+                door.open_above_rad = 0.6 * l.excursion_rad;
+                door.closed_below_rad = 0.4 * l.excursion_rad;
+            }
+            door.geometry = l.geometry.clone();
+            *interior_m = l.interior.clone();
         }
     }
 

@@ -3,7 +3,6 @@
 //! memory atoms and their verdicts; notes.
 
 use demo::Demo;
-use scene::SceneSpec;
 
 use crate::fact::Fact;
 use crate::goal::Achieved;
@@ -13,14 +12,14 @@ use crate::memory::{Memory, Verdict};
 use crate::printer::Printer;
 use crate::replay::Replay;
 use crate::state::atom_of;
-use crate::vocabulary::Observer;
+use crate::vocabulary::{Observer, Places};
 
 /// Everything the explanation is made from.
 pub(crate) struct Parts<'a> {
     /// The demonstration.
     pub demo: &'a Demo,
-    /// The scene, if given.
-    pub scene: Option<&'a SceneSpec>,
+    /// What the vocabulary knows of the places.
+    pub places: Places<'a>,
     /// The vocabulary's observer (the objects, the samples' times).
     pub observer: &'a Observer<'a>,
     /// The observed steps and states.
@@ -62,7 +61,7 @@ pub(crate) fn pddl_name(text: &str, fallback: &str) -> String {
 pub(crate) fn explain(parts: &Parts<'_>) -> Induced {
     let Parts {
         demo,
-        scene,
+        places,
         observer,
         episode,
         learned,
@@ -159,7 +158,7 @@ pub(crate) fn explain(parts: &Parts<'_>) -> Induced {
         })
         .collect();
     let mut notes = Vec::new();
-    if let (Some(s), Some(named)) = (scene, demo.meta.task.scene.as_deref())
+    if let (Some(s), Some(named)) = (places.scene(), demo.meta.task.scene.as_deref())
         && !s.name.eq_ignore_ascii_case(named)
     {
         notes.push(format!(
@@ -167,7 +166,11 @@ pub(crate) fn explain(parts: &Parts<'_>) -> Induced {
             s.name
         ));
     }
-    if scene.is_none() {
+    if let Places::Learned(l) = places {
+        notes.push("places learned from the trajectory, not read from a scene: rests_at is where the steps naming a place leave things, and doors are as the gripper turned them".to_string());
+        notes.extend(l.describe());
+    }
+    if matches!(places, Places::Unknown) {
         notes.push("no scene: tubes, mounts, surfaces and containers are unknown; objects are related to each other (on, near), typed by their roles, and actions remember that they were done (done_*) to keep the demonstrated order".to_string());
     }
     for (f, v) in &achieved.contradicted {

@@ -22,6 +22,7 @@ mod fact;
 mod geometry;
 mod goal;
 mod induced;
+mod learned;
 mod learner;
 mod memory;
 mod predicate;
@@ -44,9 +45,11 @@ use scene::SceneSpec;
 pub use entity::MAX_OBJECTS;
 pub use error::InduceError;
 pub use induced::{Induced, LearnedAction, MemoryNote, ObjectInfo, SegmentUse};
+pub use learned::{LearnedPlaces, learn_places};
 pub use predicate::Predicate;
 pub use recognize::{Recognition, RecognizeError, Recognized, Recognizer, recognize};
-pub use state::{Atom, State, states};
+pub use state::{Atom, State, states, states_with};
+pub use vocabulary::Places;
 
 use crate::fact::Fact;
 use crate::learner::{Episode, learn};
@@ -68,9 +71,19 @@ pub fn induce(
     annotations: &Annotations,
     scene: Option<&SceneSpec>,
 ) -> Result<Induced, InduceError> {
+    induce_with(demo, annotations, Places::from_scene(scene))
+}
+
+/// [`induce`] with what the vocabulary knows of the places: the scene's static geometry, or
+/// what the demonstration's own trajectory showed of them ([`learn_places`]).
+pub fn induce_with(
+    demo: &Demo,
+    annotations: &Annotations,
+    places: Places<'_>,
+) -> Result<Induced, InduceError> {
     let occurrences = occurrences(demo, annotations)?;
     let names = step_names(annotations);
-    let observer = Observer::new(demo, annotations, scene, &names)?;
+    let observer = Observer::new(demo, annotations, places, &names)?;
     let universe = &observer.universe;
     let n = universe.len();
     let mut args = Vec::with_capacity(occurrences.len());
@@ -93,7 +106,7 @@ pub fn induce(
         occurrences,
         args,
     };
-    let mut learned = learn(universe, &episode, scene.is_none());
+    let mut learned = learn(universe, &episode, matches!(places, Places::Unknown));
     let replayed = replay::replay(&mut learned, &episode, n);
     let achieved = goal::achieved(&learned.table, &replayed.states, &episode.last);
     let object_types: Vec<usize> = universe.entities.iter().map(|e| e.ty).collect();
@@ -113,7 +126,7 @@ pub fn induce(
 
     Ok(explain::explain(&explain::Parts {
         demo,
-        scene,
+        places,
         observer: &observer,
         episode: &episode,
         learned: &learned,

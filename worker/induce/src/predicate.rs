@@ -51,11 +51,17 @@ pub enum Predicate {
     /// `(near ?a ?b)`: without a scene only: neither object is held and their origins are
     /// within 10 cm of each other.
     Near,
+    /// `(rests_at ?o ?p)`: learned from the trajectory (no scene geometry): `?o`'s origin is
+    /// within 5 mm of where a demonstrated step naming `?p` and an object left that object
+    /// (or found it resting), in `?p`'s frame when `?p` is tracked; or, not held, inside
+    /// the box (3 cm of margin) of the spots where such steps released things, when they
+    /// are spread over several spots.
+    RestsAt,
 }
 
 impl Predicate {
     /// Every predicate, in a fixed order.
-    pub const ALL: [Predicate; 11] = [
+    pub const ALL: [Predicate; 12] = [
         Predicate::HandEmpty,
         Predicate::Holding,
         Predicate::At,
@@ -67,6 +73,7 @@ impl Predicate {
         Predicate::Inside,
         Predicate::Open,
         Predicate::Near,
+        Predicate::RestsAt,
     ];
 
     /// Its PDDL name.
@@ -83,6 +90,7 @@ impl Predicate {
             Predicate::Inside => "inside",
             Predicate::Open => "open",
             Predicate::Near => "near",
+            Predicate::RestsAt => "rests_at",
         }
     }
 
@@ -96,7 +104,8 @@ impl Predicate {
             | Predicate::Fastened
             | Predicate::On
             | Predicate::Inside
-            | Predicate::Near => 2,
+            | Predicate::Near
+            | Predicate::RestsAt => 2,
         }
     }
 
@@ -116,6 +125,7 @@ impl Predicate {
             Predicate::Inside => "?a is inside container ?b",
             Predicate::Open => "the door of ?a is open",
             Predicate::Near => "?a and ?b are within 10 cm of each other",
+            Predicate::RestsAt => "?a is where the demonstrated steps with ?b leave things",
         }
     }
 

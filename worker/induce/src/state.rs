@@ -11,7 +11,7 @@ use crate::error::InduceError;
 use crate::fact::{Fact, FactSet};
 use crate::predicate::Predicate;
 use crate::steps::step_names;
-use crate::vocabulary::Observer;
+use crate::vocabulary::{Observer, Places};
 
 /// A ground atom of the geometric vocabulary, by name: `(on milk counter)`.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
@@ -88,8 +88,19 @@ pub fn states(
     annotations: &Annotations,
     scene: Option<&SceneSpec>,
 ) -> Result<Vec<State>, InduceError> {
+    states_with(demo, annotations, Places::from_scene(scene))
+}
+
+/// [`states`] with what the vocabulary knows of the places: the scene's, or those learned
+/// from a demonstration ([`crate::learn_places`], applied here to any trajectory, such as an
+/// execution's).
+pub fn states_with(
+    demo: &Demo,
+    annotations: &Annotations,
+    places: Places<'_>,
+) -> Result<Vec<State>, InduceError> {
     let names = step_names(annotations);
-    let observer = Observer::new(demo, annotations, scene, &names)?;
+    let observer = Observer::new(demo, annotations, places, &names)?;
     Ok((0..observer.len())
         .map(|k| State {
             sample: k,

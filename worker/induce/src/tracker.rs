@@ -119,7 +119,9 @@ fn track_doors(trajectory: &[TrajectoryPoint], universe: &Universe, out: &mut Tr
         let mut open = false;
         let mut states = Vec::with_capacity(trajectory.len());
         for p in trajectory {
-            if let Some(a) = p.articulations.get(&door.articulation).map(|a| a.abs()) {
+            if let Some(a) =
+                p.articulations.get(&door.articulation).map(|a| (a - door.closed_rad).abs())
+            {
                 if !open && a >= door.open_above_rad {
                     open = true;
                 } else if open && a <= door.closed_below_rad {

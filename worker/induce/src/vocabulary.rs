@@ -10,6 +10,7 @@ use crate::entity::{Door, DoorGeometry, Shape, Universe, handle_position};
 use crate::error::InduceError;
 use crate::fact::{Fact, FactSet};
 use crate::geometry::{V3, along_and_lateral, dist, from_f32, rotate, sub};
+use crate::learned::{LearnedPlaces, Rests, relative};
 use crate::predicate::Predicate;
 use crate::tracker::{Tracks, track};
 
@@ -52,6 +53,33 @@ pub const STACK_HEIGHT_M: [f64; 2] = [0.01, 0.15];
 /// `near` (no scene): the largest distance between two objects' origins, metres.
 pub const NEAR_M: f64 = 0.10;
 
+/// What the vocabulary knows of the places a demonstration's steps name.
+#[derive(Clone, Copy, Debug)]
+pub enum Places<'a> {
+    /// The built-in scene's static places (tubes, mounts, surfaces, containers, doors, the
+    /// inspection zone): what the oracle reads.
+    Scene(&'a SceneSpec),
+    /// What the demonstration's trajectory showed of them ([`crate::learn_places`]): where
+    /// the steps leave things, and the doors as the gripper turned them.
+    Learned(&'a LearnedPlaces),
+    /// Nothing: objects are related to each other (`on`, `near`).
+    Unknown,
+}
+
+impl<'a> Places<'a> {
+    /// The scene, for a scene or nothing.
+    pub fn from_scene(scene: Option<&'a SceneSpec>) -> Places<'a> {
+        scene.map_or(Places::Unknown, Places::Scene)
+    }
+
+    pub(crate) fn scene(self) -> Option<&'a SceneSpec> {
+        match self {
+            Places::Scene(s) => Some(s),
+            Places::Learned(_) | Places::Unknown => None,
+        }
+    }
+}
+
 /// A thing the approach axis can hit first (for `at`).
 #[derive(Clone, Debug)]
 enum Target {
@@ -70,6 +98,8 @@ pub(crate) struct Observer<'a> {
     tracks: Tracks,
     targets: Vec<(Target, Option<usize>)>,
     inspect_zone: Option<(V3, f64)>,
+    /// Learned rests, per place (entity index); `Some` (maybe empty) with learned places.
+    rests: Option<Vec<(usize, Rests)>>,
 }
 
 impl<'a> Observer<'a> {
@@ -78,13 +108,17 @@ impl<'a> Observer<'a> {
     pub(crate) fn new(
         demo: &'a Demo,
         annotations: &Annotations,
-        scene: Option<&SceneSpec>,
+        places: Places<'_>,
         step_names: &[String],
     ) -> Result<Observer<'a>, InduceError> {
         if demo.trajectory.is_empty() {
             return Err(InduceError::EmptyTrajectory);
         }
+        let scene = places.scene();
         let mut universe = Universe::new(demo, scene, step_names)?;
+        if let Places::Learned(l) = places {
+            universe.learn_doors(l);
+        }
         if scene.is_none() {
             let steps: Vec<(String, Vec<String>)> = annotations
                 .steps
@@ -112,7 +146,16 @@ impl<'a> Observer<'a> {
         let inspect_zone = scene
             .and_then(|s| s.inspect_zone)
             .map(|z| (from_f32(z.center_m), f64::from(z.radius_m)));
-        Ok(Observer { demo, universe, tracks, targets, inspect_zone })
+        let rests = match places {
+            Places::Learned(l) => Some(
+                l.rests
+                    .iter()
+                    .filter_map(|(name, r)| Some((universe.find(name)?, r.clone())))
+                    .collect(),
+            ),
+            Places::Scene(_) | Places::Unknown => None,
+        };
+        Ok(Observer { demo, universe, tracks, targets, inspect_zone, rests })
     }
 
     /// How many samples the trajectory has.
@@ -191,10 +234,9 @@ impl<'a> Observer<'a> {
                     }
                 }
                 Shape::Container { interior_m, door } => {
-                    if let Some((c, h)) = interior_m {
+                    if let Some(interior) = interior_m {
                         for &(i, o) in objects.iter().filter(|(i, _)| Some(*i) != held) {
-                            let d = sub(o, *c);
-                            if (0..3).all(|a| d[a].abs() <= h[a]) {
+                            if interior.contains(o) {
                                 out.insert(Fact::geo(Predicate::Inside, &[i, j]));
                             }
                         }
@@ -215,10 +257,34 @@ impl<'a> Observer<'a> {
             }
         }
         self.blocks(p, held, &objects, &mut out);
-        if !self.universe.has_scene {
-            self.object_relations(held, &objects, &mut out);
+        match &self.rests {
+            Some(rests) => self.rests_at(p, held, rests, &mut out),
+            None if !self.universe.has_scene => self.object_relations(held, &objects, &mut out),
+            None => {}
         }
         out
+    }
+
+    /// `rests_at ?o ?p` for the learned places `?p`.
+    fn rests_at(
+        &self,
+        p: &TrajectoryPoint,
+        held: Option<usize>,
+        rests: &[(usize, Rests)],
+        out: &mut FactSet,
+    ) {
+        for (j, r) in rests {
+            for (i, e) in self.universe.entities.iter().enumerate() {
+                let Shape::Object { track } = &e.shape else { continue };
+                if i == *j {
+                    continue;
+                }
+                let Some(rel) = relative(p, track, r.frame.as_deref()) else { continue };
+                if r.holds(rel, held == Some(i)) {
+                    out.insert(Fact::geo(Predicate::RestsAt, &[i, *j]));
+                }
+            }
+        }
     }
 
     /// Whether object `i` fits a mount that takes `accepts`.
@@ -310,7 +376,7 @@ mod tests {
     use crate::testing::{point, stacking};
 
     fn atoms(f: &DemoFile, k: usize) -> Vec<String> {
-        let o = Observer::new(&f.demo, &f.annotations, None, &[]).unwrap();
+        let o = Observer::new(&f.demo, &f.annotations, Places::Unknown, &[]).unwrap();
         crate::testing::names_of(&o.universe, &o.observe(k))
     }
 

@@ -57,8 +57,7 @@ fn fixtures() -> Vec<Fixture> {
             let DemoFile { demo, .. } = d.finish(frames).unwrap();
             let scene = Some(&task.scenario.scene);
             let builtin = Arc::new(BuiltinProvider::recognizing());
-            let segments = builtin.segments(&demo, scene).unwrap();
-            let ind = induce::induce(&demo, &segments, scene).unwrap();
+            let ind = builtin.draft(&demo, scene).unwrap();
             let text = format!("```pddl\n{}\n```\n```pddl\n{}\n```\n", ind.domain, ind.problem);
             let induced = extract_pddl(&text, None).unwrap();
             Fixture { task, demo, builtin, induced }

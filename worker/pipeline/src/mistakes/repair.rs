@@ -113,10 +113,34 @@ pub fn parts(text: &str) -> Vec<(Part, Range<usize>)> {
                 _ => {}
             }
         }
-        let end = end.unwrap_or_else(|| start + code[*start..limit].trim_end().len());
+        // An unclosed last part runs to the end of the file: the `)`s there close the lists
+        // around it (`(define`), not the part.
+        let around = if limit == bytes.len() { depth_at(&code[..*start]) } else { 0 };
+        if around > 0 && end.is_some_and(|e| code[e..].trim().is_empty()) {
+            end = None;
+        }
+        let end = end.unwrap_or_else(|| {
+            let mut body = code[*start..limit].trim_end();
+            for _ in 0..around {
+                match body.strip_suffix(')') {
+                    Some(rest) => body = rest.trim_end(),
+                    None => break,
+                }
+            }
+            start + body.len()
+        });
         out.push((part.clone(), *start..end));
     }
     out
+}
+
+/// How many lists are open at the end of `code` (comments blanked).
+fn depth_at(code: &str) -> usize {
+    code.bytes().fold(0usize, |d, b| match b {
+        b'(' => d + 1,
+        b')' => d.saturating_sub(1),
+        _ => d,
+    })
 }
 
 /// `text` with `;` comments blanked (same length, so offsets hold).
@@ -418,6 +442,10 @@ mod tests {
         let broken = DOMAIN.replacen("(q ?x))\n", "(q ?x)\n", 1);
         let spans = parts(&broken);
         assert!(broken[spans[1].1.clone()].ends_with(":effect (q ?x)"), "{spans:?}");
+        // The last action unclosed: the file's last `)` closes `(define`, not the action.
+        let broken = DOMAIN.replacen(":effect (done))", ":effect (done)", 1);
+        let spans = parts(&broken);
+        assert!(broken[spans[2].1.clone()].ends_with(":effect (done)"), "{spans:?}");
     }
 
     #[test]

@@ -9,7 +9,9 @@
 //! Where the segments come from is what makes its numbers mean something:
 //! - [`BuiltinProvider::recognizing`] (`builtin`, the default) finds them itself, from what a
 //!   model could see: it executes candidate steps with the robot's action library in the
-//!   demo's scene and matches their tool paths to the trajectory (`induce::recognize`).
+//!   demo's scene and matches their tool paths to the trajectory (`induce::recognize`). Its
+//!   vocabulary knows the places only from the demo's trajectory (`induce::learn_places`),
+//!   and judges executions by what it learned there.
 //! - [`BuiltinProvider::oracle`] (`oracle`) is handed the demo's annotated segments, grading
 //!   data the pipeline never sees, and says so in its label: an upper bound and a
 //!   regression test, not a method to compare.
@@ -24,7 +26,7 @@ use crate::providers::{Context, Provider, ProviderError, Reply};
 use crate::question::{FrameRef, Question};
 
 /// The built-in provider's label.
-pub const BUILTIN_LABEL: &str = "builtin (offline, no model: finds the demonstrated steps by executing candidate steps with the robot's action library and matching them to the trajectory)";
+pub const BUILTIN_LABEL: &str = "builtin (offline, no model: finds the demonstrated steps by executing candidate steps with the robot's action library and matching them to the trajectory, and learns the places from the trajectory, not from the scene's geometry)";
 
 /// The oracle's label.
 pub const ORACLE_LABEL: &str = "oracle (offline: reads the demo's annotated action segments, grading data no method sees; an upper bound, not a method)";
@@ -52,6 +54,8 @@ enum Segments {
 struct StateCache {
     /// The recognised segments, keyed by the demo's trajectory.
     recognized: Option<(Key, Result<std::sync::Arc<Annotations>, String>)>,
+    /// The places learned from the demo, keyed by its trajectory.
+    places: Option<(Key, std::sync::Arc<induce::LearnedPlaces>)>,
     /// The demo's states, keyed by its trajectory.
     demo: Option<(Key, std::sync::Arc<Vec<induce::State>>)>,
     /// The latest execution's states, keyed by its samples.
@@ -145,6 +149,47 @@ impl BuiltinProvider {
         Ok(())
     }
 
+    /// What the built-in provider knows of the places: learned from the demo's trajectory and
+    /// its recognised steps (`None` for the oracle, which reads the scene's geometry).
+    fn learned_places(
+        &self,
+        demo: &Demo,
+        scene: Option<&scene::SceneSpec>,
+    ) -> Result<Option<std::sync::Arc<induce::LearnedPlaces>>, ProviderError> {
+        if self.is_oracle() {
+            return Ok(None);
+        }
+        let identity = demo_identity(demo);
+        if let Ok(mut c) = self.cache.lock()
+            && let Some((k, p)) = &mut c.places
+            && let Some(key) = same(k, identity, || trajectory_key(demo))
+        {
+            *k = key;
+            return Ok(Some(p.clone()));
+        }
+        let key = Key { identity, digest: trajectory_key(demo) };
+        let segments = self.segments(demo, scene)?;
+        let places =
+            std::sync::Arc::new(induce::learn_places(demo, &segments).map_err(unsupported)?);
+        if let Ok(mut c) = self.cache.lock() {
+            c.places = Some((key, places.clone()));
+        }
+        Ok(Some(places))
+    }
+
+    /// Its draft of the demo's PDDL: induced from the segments, with the places learned
+    /// from the demo (the oracle: with the scene's).
+    pub fn draft(
+        &self,
+        demo: &Demo,
+        scene: Option<&scene::SceneSpec>,
+    ) -> Result<induce::Induced, ProviderError> {
+        let segments = self.segments(demo, scene)?;
+        let learned = self.learned_places(demo, scene)?;
+        induce::induce_with(demo, &segments, places_of(learned.as_deref(), scene))
+            .map_err(unsupported)
+    }
+
     fn demo_states(
         &self,
         demo: &Demo,
@@ -160,8 +205,10 @@ impl BuiltinProvider {
         }
         let key = Key { identity, digest: trajectory_key(demo) };
         let segments = self.segments(demo, scene)?;
+        let learned = self.learned_places(demo, scene)?;
+        let places = places_of(learned.as_deref(), scene);
         let states =
-            std::sync::Arc::new(induce::states(demo, &segments, scene).map_err(unsupported)?);
+            std::sync::Arc::new(induce::states_with(demo, &segments, places).map_err(unsupported)?);
         if let Ok(mut c) = self.cache.lock() {
             c.demo = Some((key, states.clone()));
         }
@@ -184,14 +231,26 @@ impl BuiltinProvider {
             return Ok(s.clone());
         }
         let (exec_demo, exec_steps) = execution_as_demo(demo, scene, run);
+        // The execution is judged by what the demo showed of the places.
+        let learned = self.learned_places(demo, Some(scene))?;
+        let places = places_of(learned.as_deref(), Some(scene));
         let states = std::sync::Arc::new(
-            induce::states(&exec_demo, &exec_steps, Some(scene)).map_err(unsupported)?,
+            induce::states_with(&exec_demo, &exec_steps, places).map_err(unsupported)?,
         );
         if let Ok(mut c) = self.cache.lock() {
             c.execution = Some((key, states.clone()));
         }
         Ok(states)
     }
+}
+
+/// The places the vocabulary knows: those learned from the demo, else the scene's (the
+/// oracle's).
+fn places_of<'a>(
+    learned: Option<&'a induce::LearnedPlaces>,
+    scene: Option<&'a scene::SceneSpec>,
+) -> induce::Places<'a> {
+    learned.map_or(induce::Places::from_scene(scene), induce::Places::Learned)
 }
 
 /// The segments of a recognition that found steps.
@@ -317,9 +376,7 @@ impl BuiltinProvider {
         match question {
             Question::Generate { .. } | Question::Correct { .. } => {
                 // Its draft is its best answer; a correction re-derives it from the data.
-                let segments = self.segments(context.demo, context.scene)?;
-                let induced =
-                    induce::induce(context.demo, &segments, context.scene).map_err(unsupported)?;
+                let induced = self.draft(context.demo, context.scene)?;
                 Ok(fence(&induced.domain, &induced.problem))
             }
             Question::InitialState { problem, .. } => {
