@@ -95,7 +95,7 @@ test('a damaged upload shows its defect with file and JSON path', async () => {
 
 test('a shared run opens read-only in a fresh browser with byte-identical PDDL, and keeps the version shown', async () => {
   const { page, problems } = await openApp(app.context, app.base);
-  await choose(page, { task: 'oil-cap', seed: 0, provider: 'builtin-mistakes', method: 'pddl-art' });
+  await choose(page, { task: 'oil-cap', seed: 1, provider: 'builtin-mistakes', method: 'pddl-art' });
   await runToTheEnd(page);
   const domain = await downloadText(page, 'domain.pddl');
   const problem = await downloadText(page, 'problem.pddl');

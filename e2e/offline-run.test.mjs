@@ -62,9 +62,9 @@ test('offline PDDL-ART run on check-oil shows every stage, the final PDDL and a 
   await page.close();
 });
 
-test('a simulated-mistakes run (oil-cap, seed 0) shows a correction and still ends with a plan', async () => {
+test('a simulated-mistakes run (oil-cap, seed 1: a syntax slip) shows a correction and still ends with a plan', async () => {
   const { page, problems } = await openApp();
-  await choose(page, { task: 'oil-cap', seed: 0, provider: 'builtin-mistakes', method: 'pddl-art' });
+  await choose(page, { task: 'oil-cap', seed: 1, provider: 'builtin-mistakes', method: 'pddl-art' });
   await runToTheEnd(page);
   await shot(page, '4-mistakes-finished');
   const states = await stageStates(page);

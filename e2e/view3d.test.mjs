@@ -172,7 +172,7 @@ test('the 3D view draws check-oil with WebGL2 and the timeline follows the keys'
   assert.match(await page.textContent('#predicates tbody[data-step="2"]'), /\(pull_out dipstick\).*same on both/s);
   // The state at the cursor follows the selection: before step 3, what it changes, the goals.
   assert.equal(await page.textContent('#state-title'), 'State: Before step 3 (pull_out dipstick)');
-  assert.match(await page.textContent('#state-at .state-change'), /\(holding dipstick\)|\(in_tube dipstick dipstick_tube\)/);
+  assert.match(await page.textContent('#state-at .state-change'), /\(holding dipstick\)|\(rests_at dipstick dipstick_tube\)/);
   assert.ok((await page.locator('#state-goals .goal.holds').count()) >= 1);
   assert.equal(await page.locator('#state-goals .goal.unmet').count(), 0);
   await page.click('#predicates tbody[data-step="0"] .step-link');

@@ -55,8 +55,9 @@ pub struct BenchArgs {
     /// Measure parser throughput on every `.pddl` file under this folder instead.
     #[arg(long, value_name = "FOLDER", conflicts_with = "instances")]
     parse: Option<PathBuf>,
-    /// Evaluate PDDL-ART and the baselines on these built-in tasks instead (`all`, or ids
-    /// separated by commas): the paper's Table II (F, T, C per task and method).
+    /// Evaluate PDDL-ART and the baselines on these built-in tasks instead (`all`: the
+    /// paper's six; `extra`: five more in the same scenes; or ids separated by commas): the
+    /// paper's Table II (F, T, C per task and method).
     #[arg(long, value_name = "TASKS", conflicts_with_all = ["instances", "parse"])]
     tasks: Option<String>,
     /// With --tasks: the methods (`all`, or vlm-plan, vlm-plan-cot, nl2plan, zero-shot,

@@ -22,7 +22,7 @@ use crate::output::{errln, outln};
 
 /// What to evaluate.
 pub struct EvalArgs {
-    /// Task ids, or `all`.
+    /// Task ids, `all` (the paper's six) or `extra` (the five extra ones).
     pub tasks: String,
     /// Method names, or `all`.
     pub methods: String,
@@ -80,15 +80,21 @@ fn demo_for(task: &grading::Task, seed: u64, render: bool) -> Result<demo::DemoF
         .map_err(|e| e.to_string())
 }
 
-/// The tasks `--tasks` names (`all`, or ids separated by commas).
+/// The tasks `--tasks` names (`all`: the paper's six; `extra`: the five extra ones; or ids
+/// of either, separated by commas).
 fn select_tasks(names: &str) -> Result<Vec<grading::Task>, u8> {
-    let all_tasks = grading::builtin_tasks().map_err(|e| {
+    let internal = |e: grading::GradingError| {
         errln!("error: {e}");
         exit::INTERNAL
-    })?;
-    if names == "all" {
-        return Ok(all_tasks);
+    };
+    let paper = grading::builtin_tasks().map_err(internal)?;
+    let extra = grading::extra_tasks().map_err(internal)?;
+    match names {
+        "all" => return Ok(paper),
+        "extra" => return Ok(extra),
+        _ => {}
     }
+    let all_tasks: Vec<grading::Task> = paper.into_iter().chain(extra).collect();
     let mut out = Vec::new();
     for id in names.split(',') {
         match all_tasks.iter().find(|t| t.id() == id.trim()) {

@@ -9,7 +9,11 @@ use crate::sim_inputs;
 
 /// `pddl-art tasks`.
 pub fn list(json: bool) -> u8 {
-    let tasks = match grading::builtin_tasks() {
+    // The paper's six first (in its order), then the extra ones.
+    let tasks = match grading::builtin_tasks().and_then(|mut t| {
+        t.extend(grading::extra_tasks()?);
+        Ok(t)
+    }) {
         Ok(t) => t,
         Err(e) => {
             errln!("error: the built-in tasks are broken (a bug in pddl-art): {e}");
@@ -31,6 +35,7 @@ pub fn list(json: bool) -> u8 {
                     "actions": s.actions,
                     "plan_length": g.plan_length,
                     "paper_plan_length": g.paper_plan_length,
+                    "set": if g.paper_plan_length.is_some() { "paper" } else { "extra" },
                     "description": s.description,
                     "expert_plan": g.expert_plan,
                 })
@@ -48,7 +53,7 @@ pub fn list(json: bool) -> u8 {
             s.domain,
             s.difficulty,
             g.plan_length,
-            g.paper_plan_length,
+            g.paper_plan_length.map_or_else(|| "-".to_string(), |n| n.to_string()),
             s.objects.join(", ")
         );
     }

@@ -33,7 +33,7 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 }
 
 #[test]
-fn tasks_lists_the_six_tasks_as_json() {
+fn tasks_lists_the_six_tasks_then_the_extra_ones_as_json() {
     let o = run(&["tasks", "--json"]);
     assert_eq!(code(&o), 0);
     let list: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
@@ -41,8 +41,25 @@ fn tasks_lists_the_six_tasks_as_json() {
     let ids: Vec<&str> = list.iter().map(|t| t["id"].as_str().unwrap()).collect();
     assert_eq!(
         ids,
-        ["check-oil", "oil-cap", "oil-filter", "oil-change", "cooking-prep-1", "cooking-prep-2"]
+        [
+            "check-oil",
+            "oil-cap",
+            "oil-filter",
+            "oil-change",
+            "cooking-prep-1",
+            "cooking-prep-2",
+            "juice-to-shelf",
+            "apple-in-fridge",
+            "breakfast",
+            "filter-and-oil",
+            "cap-and-oil"
+        ]
     );
+    let sets: Vec<&str> = list.iter().map(|t| t["set"].as_str().unwrap()).collect();
+    assert_eq!(sets, [["paper"; 6].as_slice(), &["extra"; 5]].concat());
+    // The paper reports no plan length for a task it does not have.
+    assert_eq!(list[0]["paper_plan_length"], 5);
+    assert!(list[6]["paper_plan_length"].is_null(), "{}", list[6]);
     for t in list {
         for key in ["name", "domain", "objects", "plan_length"] {
             assert!(!t[key].is_null(), "{key} missing in {t}");
@@ -55,6 +72,7 @@ fn tasks_lists_the_six_tasks_as_json() {
         text.lines().any(|l| l.starts_with("cooking-prep-2") && l.contains("household")),
         "{text}"
     );
+    assert!(text.lines().any(|l| l.starts_with("breakfast") && l.contains(" - ")), "{text}");
 }
 
 #[test]

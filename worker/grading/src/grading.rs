@@ -1,6 +1,6 @@
 //! A task's grading file (`assets/grading/*.json`): the expert plan, its length and the
-//! paper's, where the reference PDDL is, and the success criteria. The six built-in ones are
-//! compiled in with their reference PDDL texts.
+//! paper's, where the reference PDDL is, and the success criteria. The six built-in ones (and
+//! five extra ones) are compiled in with their reference PDDL texts.
 
 use serde::{Deserialize, Serialize};
 
@@ -24,8 +24,9 @@ pub struct GradingSpec {
     pub expert_plan: Vec<String>,
     /// The expert plan's length with this action library.
     pub plan_length: usize,
-    /// The efficient plan's length the paper reports.
-    pub paper_plan_length: usize,
+    /// The efficient plan's length the paper reports (none for the extra tasks).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_plan_length: Option<usize>,
     /// The reference PDDL.
     pub reference: Reference,
     /// The success criteria.
@@ -105,6 +106,40 @@ pub(crate) const GRADINGS: &[(&str, &str, &str, &str)] = &[
         include_str!("../../../assets/grading/06_cooking_prep_2.json"),
         include_str!("../../../assets/pddl/household/domain.pddl"),
         include_str!("../../../assets/pddl/household/cooking-prep-2.pddl"),
+    ),
+];
+
+/// The extra tasks' gradings, in the order of `sim::scenario::EXTRA_SCENARIOS`.
+pub(crate) const EXTRA_GRADINGS: &[(&str, &str, &str, &str)] = &[
+    (
+        "07_juice_to_shelf.json",
+        include_str!("../../../assets/grading/07_juice_to_shelf.json"),
+        include_str!("../../../assets/pddl/household/domain.pddl"),
+        include_str!("../../../assets/pddl/household/juice-to-shelf.pddl"),
+    ),
+    (
+        "08_apple_in_fridge.json",
+        include_str!("../../../assets/grading/08_apple_in_fridge.json"),
+        include_str!("../../../assets/pddl/household/domain.pddl"),
+        include_str!("../../../assets/pddl/household/apple-in-fridge.pddl"),
+    ),
+    (
+        "09_breakfast.json",
+        include_str!("../../../assets/grading/09_breakfast.json"),
+        include_str!("../../../assets/pddl/household/domain.pddl"),
+        include_str!("../../../assets/pddl/household/breakfast.pddl"),
+    ),
+    (
+        "10_filter_and_oil.json",
+        include_str!("../../../assets/grading/10_filter_and_oil.json"),
+        include_str!("../../../assets/pddl/engine/domain.pddl"),
+        include_str!("../../../assets/pddl/engine/filter-and-oil.pddl"),
+    ),
+    (
+        "11_cap_and_oil.json",
+        include_str!("../../../assets/grading/11_cap_and_oil.json"),
+        include_str!("../../../assets/pddl/engine/domain.pddl"),
+        include_str!("../../../assets/pddl/engine/cap-and-oil.pddl"),
     ),
 ];
 

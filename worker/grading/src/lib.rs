@@ -16,4 +16,4 @@ pub mod task;
 pub use facts::FactError;
 pub use grading::{Grading, GradingError, GradingSpec, Reference};
 pub use success::{Check, Criteria, SuccessReport};
-pub use task::{Graded, Task, builtin_task, builtin_tasks};
+pub use task::{Graded, Task, builtin_task, builtin_tasks, extra_tasks};

@@ -4,7 +4,7 @@
 
 use sim::{Execution, Scenario, Step};
 
-use crate::grading::{GRADINGS, Grading, GradingError, GradingSpec};
+use crate::grading::{EXTRA_GRADINGS, GRADINGS, Grading, GradingError, GradingSpec};
 use crate::success::SuccessReport;
 
 /// A scenario and its grading.
@@ -27,10 +27,23 @@ pub struct Graded {
 
 /// The six built-in tasks, in the paper's order.
 pub fn builtin_tasks() -> Result<Vec<Task>, GradingError> {
-    let scenarios = sim::builtin_scenarios()?;
+    tasks_of(sim::builtin_scenarios()?, GRADINGS)
+}
+
+/// The five extra tasks: beyond the paper's six, in the same scenes (a juice to the shelf,
+/// an apple into the fridge, breakfast on the counter, the filter changed and the oil
+/// checked, the oil checked and the cap opened).
+pub fn extra_tasks() -> Result<Vec<Task>, GradingError> {
+    tasks_of(sim::extra_scenarios()?, EXTRA_GRADINGS)
+}
+
+fn tasks_of(
+    scenarios: Vec<Scenario>,
+    gradings: &[(&str, &str, &'static str, &'static str)],
+) -> Result<Vec<Task>, GradingError> {
     scenarios
         .into_iter()
-        .zip(GRADINGS)
+        .zip(gradings)
         .map(|(scenario, (file, text, domain, problem))| {
             let spec = Grading::from_json(file, text)?;
             let grading = Grading { spec, reference_domain: domain, reference_problem: problem };
@@ -39,10 +52,13 @@ pub fn builtin_tasks() -> Result<Vec<Task>, GradingError> {
         .collect()
 }
 
-/// The built-in task with id `id` (or its number `1`..`6`).
+/// The built-in task with id `id` (or its number: `1`..`6` the paper's, `7`..`11` the extra
+/// ones).
 pub fn builtin_task(id: &str) -> Result<Task, GradingError> {
     let scenario = sim::builtin_scenario(id)?;
-    builtin_tasks()?.into_iter().find(|t| t.scenario.spec.id == scenario.spec.id).ok_or_else(|| {
+    let mut tasks = builtin_tasks()?;
+    tasks.extend(extra_tasks()?);
+    tasks.into_iter().find(|t| t.scenario.spec.id == scenario.spec.id).ok_or_else(|| {
         GradingError::Invalid { task: id.to_string(), message: "no grading for this task".into() }
     })
 }

@@ -1,13 +1,18 @@
-//! The six graded tasks: expert plans and the reference PDDL's plans succeed; removing or
+//! The six graded tasks and the five extra ones: expert plans and the reference PDDL's plans succeed; removing or
 //! reordering a step fails with a reason; nothing teleports or is lost; executions are
 //! bit-identical to the golden digests.
 
 #![cfg(not(target_arch = "wasm32"))] // Native tests (planner, files); see web.rs for wasm.
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use grading::{Graded, Task, builtin_tasks};
+use grading::{Graded, Task, builtin_tasks, extra_tasks};
 use planner::search::{Budget, Mode, Outcome, Unlimited, search};
 use sim::{Execution, Step, digest};
+
+/// The paper's six, then the extra five.
+fn all_tasks() -> Vec<Task> {
+    builtin_tasks().unwrap().into_iter().chain(extra_tasks().unwrap()).collect()
+}
 
 fn verdict(graded: &Graded) -> Result<(), String> {
     if let Some(f) = &graded.execution.failure {
@@ -46,7 +51,7 @@ fn assert_consistent(task: &Task, ex: &Execution) {
 
 #[test]
 fn expert_plans_succeed_and_are_physical() {
-    for task in builtin_tasks().unwrap() {
+    for task in all_tasks() {
         let graded = task.run(&task.expert_steps().unwrap()).unwrap();
         assert_eq!(verdict(&graded), Ok(()), "{}", task.id());
         let ex = &graded.execution;
@@ -81,7 +86,7 @@ fn reference_plan(task: &Task, mode: Mode) -> Vec<Step> {
 
 #[test]
 fn reference_pddl_plans_succeed() {
-    for task in builtin_tasks().unwrap() {
+    for task in all_tasks() {
         // A* with LM-cut needs about 9 s (release) on cooking prep II's 12 items; the
         // satisficing plan covers it.
         let modes: &[Mode] = if task.id() == "cooking-prep-2" {
@@ -107,7 +112,7 @@ fn reference_pddl_plans_succeed() {
 
 #[test]
 fn removing_or_reordering_a_step_fails_with_a_reason() {
-    for task in builtin_tasks().unwrap() {
+    for task in all_tasks() {
         let plan = task.expert_steps().unwrap();
         let mut variants = Vec::new();
         for k in 0..plan.len() {
@@ -137,7 +142,7 @@ const GOLDEN: &str = include_str!("golden/digests.txt");
 #[test]
 fn executions_match_the_golden_digests() {
     let mut got = String::new();
-    for task in builtin_tasks().unwrap() {
+    for task in all_tasks() {
         let ex = task.scenario.execute(&task.expert_steps().unwrap()).unwrap();
         let again = task.scenario.execute(&task.expert_steps().unwrap()).unwrap();
         assert_eq!(digest(&ex.samples), digest(&again.samples), "{}: not deterministic", task.id());

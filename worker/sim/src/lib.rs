@@ -25,5 +25,5 @@ pub use execute::{
 pub use rapier3d::math;
 pub use refine::{Refusal, Step};
 pub use sample::{Sample, digest};
-pub use scenario::{Scenario, builtin_scenario, builtin_scenarios};
+pub use scenario::{Scenario, builtin_scenario, builtin_scenarios, extra_scenarios};
 pub use world::World;

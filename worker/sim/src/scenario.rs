@@ -94,6 +94,16 @@ pub const SCENARIOS: &[(&str, &str)] = &[
     ("06_cooking_prep_2.json", include_str!("../../../assets/tasks/06_cooking_prep_2.json")),
 ];
 
+/// The five extra scenario files: tasks beyond the paper's six in the same scenes, for
+/// measuring methods on what they were not tuned on.
+pub const EXTRA_SCENARIOS: &[(&str, &str)] = &[
+    ("07_juice_to_shelf.json", include_str!("../../../assets/tasks/07_juice_to_shelf.json")),
+    ("08_apple_in_fridge.json", include_str!("../../../assets/tasks/08_apple_in_fridge.json")),
+    ("09_breakfast.json", include_str!("../../../assets/tasks/09_breakfast.json")),
+    ("10_filter_and_oil.json", include_str!("../../../assets/tasks/10_filter_and_oil.json")),
+    ("11_cap_and_oil.json", include_str!("../../../assets/tasks/11_cap_and_oil.json")),
+];
+
 /// The built-in scene called `name`.
 pub fn builtin_scene(name: &str) -> Result<SceneSpec, ScenarioError> {
     let Some((_, text)) = SCENES.iter().find(|(n, _)| *n == name) else {
@@ -107,7 +117,16 @@ pub fn builtin_scene(name: &str) -> Result<SceneSpec, ScenarioError> {
 
 /// The six built-in scenarios, in the paper's order.
 pub fn builtin_scenarios() -> Result<Vec<Scenario>, ScenarioError> {
-    SCENARIOS
+    scenarios_of(SCENARIOS)
+}
+
+/// The five extra scenarios ([`EXTRA_SCENARIOS`]).
+pub fn extra_scenarios() -> Result<Vec<Scenario>, ScenarioError> {
+    scenarios_of(EXTRA_SCENARIOS)
+}
+
+fn scenarios_of(files: &[(&str, &str)]) -> Result<Vec<Scenario>, ScenarioError> {
+    files
         .iter()
         .map(|(file, text)| {
             let spec: ScenarioSpec = serde_json::from_str(text).map_err(|e| {
@@ -118,9 +137,11 @@ pub fn builtin_scenarios() -> Result<Vec<Scenario>, ScenarioError> {
         .collect()
 }
 
-/// The built-in scenario with id `id` (or its number `1`..`6`).
+/// The built-in scenario with id `id` (or its number: `1`..`6` the paper's, `7`..`11` the
+/// extra ones).
 pub fn builtin_scenario(id: &str) -> Result<Scenario, ScenarioError> {
-    let scenarios = builtin_scenarios()?;
+    let mut scenarios = builtin_scenarios()?;
+    scenarios.extend(extra_scenarios()?);
     let by_number = id.parse::<usize>().ok().and_then(|n| n.checked_sub(1));
     let ids: Vec<String> = scenarios.iter().map(|t| t.spec.id.clone()).collect();
     scenarios
