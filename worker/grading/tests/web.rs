@@ -1,12 +1,12 @@
 //! The simulator and the grading in a browser (wasm-bindgen-test, headless Chromium): every
-//! task's expert execution meets its criteria and has the same digest as natively
+//! task's (the paper's six and the five extra) expert execution meets its criteria and has the same digest as natively
 //! (`golden/digests.txt`, shared with the native test), so trajectories are bit-identical
 //! across targets.
 
 #![cfg(target_arch = "wasm32")]
 #![allow(clippy::unwrap_used, clippy::expect_used)] // Tests fail by panicking.
 
-use grading::builtin_tasks;
+use grading::{builtin_tasks, extra_tasks};
 use sim::digest;
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
@@ -17,7 +17,7 @@ const GOLDEN: &str = include_str!("golden/digests.txt");
 #[wasm_bindgen_test]
 fn executions_match_the_native_golden_digests() {
     let mut got = String::new();
-    for task in builtin_tasks().unwrap() {
+    for task in builtin_tasks().unwrap().into_iter().chain(extra_tasks().unwrap()) {
         let graded = task.run(&task.expert_steps().unwrap()).unwrap();
         assert!(graded.success.success, "{}", task.id());
         got.push_str(&format!("{} {:016x}\n", task.id(), digest(&graded.execution.samples)));

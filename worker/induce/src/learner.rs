@@ -191,7 +191,9 @@ fn implied(c: &Condition, pos: &[Pattern], others: &[Condition]) -> bool {
     }
 }
 
-/// Learns one schema from its occurrences `occ` (indices into `episode`).
+/// Learns one schema from its occurrences `occ` (indices into `episode`). A `tolerant`
+/// schema keeps as a precondition an atom over its parameters that held before all of at
+/// least three occurrences but one (one boundary observation may be off).
 fn learn_schema(
     name: &str,
     occ: &[usize],
@@ -199,6 +201,7 @@ fn learn_schema(
     episode: &Episode,
     seen: &Seen,
     table: &PredTable,
+    tolerant: bool,
 ) -> (Schema, Vec<Condition>) {
     let n = universe.len();
     let n_params = occ.first().map_or(0, |&o| episode.args[o].len());
@@ -228,7 +231,9 @@ fn learn_schema(
             occ.iter().map(|&o| episode.post[o].contains(&p.ground(&episode.args[o], 0))).collect();
         // What was done is only ever required, never forbidden.
         let memory = table.get(p.pred).is_some_and(|e| e.geo.is_none());
-        if before.iter().all(|&b| b) {
+        let held = before.iter().filter(|&&b| b).count();
+        let enough = if tolerant && before.len() >= 3 { before.len() - 1 } else { before.len() };
+        if held >= enough {
             pre.push(Condition::Lit { positive: true, pattern: *p });
         } else if !memory && before.iter().all(|&b| !b) && seen.informative(universe, p, &params) {
             pre.push(Condition::Lit { positive: false, pattern: *p });
@@ -329,7 +334,15 @@ fn learn_schema(
 /// demonstrations without a scene, whose vocabulary cannot see mechanisms), every action also
 /// remembers that it was done (`done_ACTION`), and what was done before every occurrence of
 /// an action on the same objects becomes its precondition: the demonstrated order is kept.
-pub(crate) fn learn(universe: &Universe, episode: &Episode, order_memory: bool) -> Learned {
+///
+/// The actions in `tolerant` (those the pipeline's feedback says were executed where they
+/// could not be) learn their preconditions tolerating one odd observation.
+pub(crate) fn learn(
+    universe: &Universe,
+    episode: &Episode,
+    order_memory: bool,
+    tolerant: &[String],
+) -> Learned {
     let mut names: Vec<&str> = Vec::new();
     let mut schema_of = Vec::with_capacity(episode.occurrences.len());
     for o in &episode.occurrences {
@@ -369,7 +382,8 @@ pub(crate) fn learn(universe: &Universe, episode: &Episode, order_memory: bool) 
     let mut redundant = Vec::with_capacity(names.len());
     for (k, name) in names.iter().enumerate() {
         let occ: Vec<usize> = (0..schema_of.len()).filter(|&o| schema_of[o] == k).collect();
-        let (s, r) = learn_schema(name, &occ, universe, episode, &seen, &table);
+        let tolerates = tolerant.iter().any(|t| t.eq_ignore_ascii_case(name));
+        let (s, r) = learn_schema(name, &occ, universe, episode, &seen, &table, tolerates);
         schemas.push(s);
         redundant.push(r);
     }

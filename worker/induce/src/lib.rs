@@ -81,6 +81,25 @@ pub fn induce_with(
     annotations: &Annotations,
     places: Places<'_>,
 ) -> Result<Induced, InduceError> {
+    induce_hinted(demo, annotations, places, &Hints::default())
+}
+
+/// What feedback on an earlier draft tells the inducer.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Hints {
+    /// Actions a plan of the earlier draft executed where the robot could not: they learn
+    /// their preconditions tolerating one odd boundary observation among their occurrences
+    /// (an atom that held before all of at least three occurrences but one is required).
+    pub tolerant: Vec<String>,
+}
+
+/// [`induce_with`], told by `hints` what feedback on an earlier draft said.
+pub fn induce_hinted(
+    demo: &Demo,
+    annotations: &Annotations,
+    places: Places<'_>,
+    hints: &Hints,
+) -> Result<Induced, InduceError> {
     let occurrences = occurrences(demo, annotations)?;
     let names = step_names(annotations);
     let observer = Observer::new(demo, annotations, places, &names)?;
@@ -106,7 +125,7 @@ pub fn induce_with(
         occurrences,
         args,
     };
-    let mut learned = learn(universe, &episode, matches!(places, Places::Unknown));
+    let mut learned = learn(universe, &episode, matches!(places, Places::Unknown), &hints.tolerant);
     let replayed = replay::replay(&mut learned, &episode, n);
     let achieved = goal::achieved(&learned.table, &replayed.states, &episode.last);
     let object_types: Vec<usize> = universe.entities.iter().map(|e| e.ty).collect();

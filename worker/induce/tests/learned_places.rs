@@ -63,3 +63,25 @@ fn a_mounted_part_rests_where_the_demo_screws_it_back_and_the_pddl_uses_it() {
     let v = planner::validate::validate(&a.domain, problem, parsed, texts);
     assert!(v.valid, "{:?}\n{d}\n{p}", v.failure);
 }
+
+#[test]
+fn an_action_the_robot_could_not_execute_learns_its_preconditions_tolerating_one_odd_sample() {
+    let mut f = demo_of("cooking-prep-1", 0);
+    // One grasp's segment starts a sample late, on a sample seen from elsewhere (the tool
+    // lined up with nothing), as a recogniser's boundary may; the move before it ends right.
+    let grasp_eggs = f.annotations.steps.iter_mut().find(|s| s.step == "(grasp eggs)").unwrap();
+    grasp_eggs.start += 1;
+    let odd = grasp_eggs.start;
+    f.demo.trajectory[odd].ee.xyz_m = [0.0, 0.0, 1.6];
+    let places = learn_places(&f.demo, &f.annotations).unwrap();
+    let grasp = |hints: &induce::Hints| {
+        let induced =
+            induce::induce_hinted(&f.demo, &f.annotations, Places::Learned(&places), hints)
+                .unwrap();
+        induced.actions.into_iter().find(|a| a.name == "grasp").unwrap().preconditions
+    };
+    let strict = grasp(&induce::Hints::default());
+    assert!(!strict.contains(&"(at ?i)".to_string()), "{strict:?}");
+    let tolerant = grasp(&induce::Hints { tolerant: vec!["grasp".into()] });
+    assert!(tolerant.contains(&"(at ?i)".to_string()), "{tolerant:?}");
+}

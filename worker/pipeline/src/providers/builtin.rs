@@ -184,9 +184,19 @@ impl BuiltinProvider {
         demo: &Demo,
         scene: Option<&scene::SceneSpec>,
     ) -> Result<induce::Induced, ProviderError> {
+        self.draft_hinted(demo, scene, &induce::Hints::default())
+    }
+
+    /// [`BuiltinProvider::draft`], told what feedback on the last draft said.
+    fn draft_hinted(
+        &self,
+        demo: &Demo,
+        scene: Option<&scene::SceneSpec>,
+        hints: &induce::Hints,
+    ) -> Result<induce::Induced, ProviderError> {
         let segments = self.segments(demo, scene)?;
         let learned = self.learned_places(demo, scene)?;
-        induce::induce_with(demo, &segments, places_of(learned.as_deref(), scene))
+        induce::induce_hinted(demo, &segments, places_of(learned.as_deref(), scene), hints)
             .map_err(unsupported)
     }
 
@@ -242,6 +252,32 @@ impl BuiltinProvider {
         }
         Ok(states)
     }
+}
+
+/// Each action of `domain` by name, its text with whitespace collapsed.
+fn action_texts(domain: &str) -> std::collections::BTreeMap<String, String> {
+    crate::mistakes::repair::parts(domain)
+        .into_iter()
+        .filter_map(|(part, span)| match part {
+            crate::mistakes::repair::Part::Action(name) => {
+                let text = domain.get(span)?.split_whitespace().collect::<Vec<_>>().join(" ");
+                Some((name, text))
+            }
+            _ => None,
+        })
+        .collect()
+}
+
+/// What `feedback` tells the inducer: the action of a step the robot could not execute.
+fn hints_from(feedback: &crate::checks::feedback::Feedback) -> induce::Hints {
+    use crate::checks::feedback::Feedback;
+    let mut hints = induce::Hints::default();
+    if let Feedback::Execution { failure, .. } = feedback
+        && let Ok(step) = GroundAtom::parse_lowercase(&failure.action)
+    {
+        hints.tolerant.push(step.name);
+    }
+    hints
 }
 
 /// The places the vocabulary knows: those learned from the demo, else the scene's (the
@@ -374,9 +410,38 @@ fn sample_of(f: &FrameRef) -> usize {
 impl BuiltinProvider {
     fn answer(&self, question: &Question, context: &Context<'_>) -> Result<String, ProviderError> {
         match question {
-            Question::Generate { .. } | Question::Correct { .. } => {
-                // Its draft is its best answer; a correction re-derives it from the data.
+            Question::Generate { .. } => {
                 let induced = self.draft(context.demo, context.scene)?;
+                Ok(fence(&induced.domain, &induced.problem))
+            }
+            Question::Correct { feedback, domain, .. } => {
+                // A correction re-derives the draft from the data; a step the robot could not
+                // execute has its action learned again, tolerating one odd observation, and
+                // an action an earlier correction learned so stays so.
+                let (demo, scene) = (context.demo, context.scene);
+                let mut hints = hints_from(feedback);
+                let strict = self.draft(demo, scene)?;
+                let names: Vec<String> = strict.actions.iter().map(|a| a.name.clone()).collect();
+                let (before, current) = (action_texts(&strict.domain), action_texts(domain));
+                // Only a domain that differs from the draft can hold an earlier correction.
+                let tolerant = if current == before {
+                    before.clone()
+                } else {
+                    let all = induce::Hints { tolerant: names.clone() };
+                    action_texts(&self.draft_hinted(demo, scene, &all)?.domain)
+                };
+                for n in names {
+                    let earlier = current.get(&n).is_some_and(|c| tolerant.get(&n) == Some(c))
+                        && tolerant.get(&n) != before.get(&n);
+                    if earlier && !hints.tolerant.contains(&n) {
+                        hints.tolerant.push(n);
+                    }
+                }
+                let induced = if hints.tolerant.is_empty() {
+                    strict
+                } else {
+                    self.draft_hinted(demo, scene, &hints)?
+                };
                 Ok(fence(&induced.domain, &induced.problem))
             }
             Question::InitialState { problem, .. } => {
@@ -521,5 +586,24 @@ impl Provider for BuiltinProvider {
             }
             self.answer(question, &context).map(|text| Reply { text, ..Reply::default() })
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::checks::feedback::Feedback;
+
+    #[test]
+    fn a_step_the_robot_could_not_execute_makes_its_action_tolerant_and_nothing_else_does() {
+        let failure = sim::Failure {
+            step: 33,
+            action: "(grasp butter)".into(),
+            reason: sim::Refusal::NotAtObject { object: "butter".into() },
+        };
+        let feedback = Feedback::Execution { failure, plan: vec!["(grasp butter)".into()] };
+        assert_eq!(hints_from(&feedback).tolerant, ["grasp"]);
+        let other = Feedback::PlannerFailed { reason: "no plan".into() };
+        assert_eq!(hints_from(&other), induce::Hints::default());
     }
 }
