@@ -75,8 +75,6 @@ pub(crate) struct Rests {
     pub frame: Option<String>,
     /// The positions where steps naming the place left things (or found them resting).
     pub spots: Vec<V3>,
-    /// Those of them where the things were not held.
-    pub released: Vec<V3>,
     /// The box around the positions where such steps released things (with
     /// [`REST_MARGIN_M`]), when they are spread over several spots.
     pub spread: Option<(V3, V3)>,
@@ -158,11 +156,13 @@ pub fn learn_places(demo: &Demo, annotations: &Annotations) -> Result<LearnedPla
     let tracks = track(&demo.trajectory, &universe);
     let trajectory = &demo.trajectory;
     let mut out = LearnedPlaces::default();
+    // Per place, the spots where things were not held.
+    let mut released: BTreeMap<String, Vec<V3>> = BTreeMap::new();
     for o in &occurrences {
-        learn_rests(trajectory, &universe, &tracks, o, &mut out.rests);
+        learn_rests(trajectory, &universe, &tracks, o, &mut out.rests, &mut released);
     }
-    for r in out.rests.values_mut() {
-        r.spread = spread_box(&r.released);
+    for (place, r) in &mut out.rests {
+        r.spread = released.get(place).and_then(|spots| spread_box(spots));
     }
     for a in &demo.meta.articulations {
         if let Some(d) = learn_door(trajectory, &tracks, a) {
@@ -222,6 +222,7 @@ fn learn_rests(
     tracks: &Tracks,
     o: &Occurrence,
     rests: &mut BTreeMap<String, Rests>,
+    released: &mut BTreeMap<String, Vec<V3>>,
 ) {
     let track_of = |name: &str| universe.tracks.iter().find(|t| t.eq_ignore_ascii_case(name));
     for object in &o.args {
@@ -243,12 +244,11 @@ fn learn_rests(
                 let r = rests.entry(place.clone()).or_insert_with(|| Rests {
                     frame: frame.clone(),
                     spots: Vec::new(),
-                    released: Vec::new(),
                     spread: None,
                 });
                 r.spots.push(rel);
                 if !held {
-                    r.released.push(rel);
+                    released.entry(place.clone()).or_default().push(rel);
                 }
             }
         }
@@ -288,11 +288,14 @@ fn learn_door(
     articulation: &str,
 ) -> Option<LearnedDoor> {
     let closed_rad = trajectory.iter().find_map(|p| angle(p, articulation))?;
-    let excursion_rad = trajectory
+    // The angle farthest from closed: how far the door turns, and which way it opens.
+    let farthest = trajectory
         .iter()
         .filter_map(|p| angle(p, articulation))
-        .map(|a| (a - closed_rad).abs())
-        .fold(0.0, f64::max);
+        .max_by(|x, y| (x - closed_rad).abs().total_cmp(&(y - closed_rad).abs()))
+        .unwrap_or(closed_rad);
+    let excursion_rad = (farthest - closed_rad).abs();
+    let opening = if farthest >= closed_rad { 1.0 } else { -1.0 };
     let mut best: Option<(f64, usize, usize)> = None;
     for (s, e) in empty_grips(trajectory, tracks) {
         let (Some(a), Some(b)) =
@@ -306,8 +309,7 @@ fn learn_door(
         }
     }
     let geometry = best.and_then(|(_, s, e)| fit_hinge(&trajectory[s..=e], articulation));
-    let interior =
-        geometry.as_ref().and_then(|g| shut_space(g, closed_rad, trajectory, articulation));
+    let interior = geometry.as_ref().and_then(|g| shut_space(g, closed_rad, opening));
     Some(LearnedDoor { closed_rad, excursion_rad, geometry, interior })
 }
 
@@ -355,18 +357,9 @@ fn fit_hinge(held: &[TrajectoryPoint], articulation: &str) -> Option<DoorGeometr
 
 /// The space door `g` shuts when closed (at `closed_rad`): the box behind it, as wide and
 /// as deep as the door (with [`DOOR_EDGE_M`]), [`DOOR_HEIGHT_M`] above and below the
-/// handle. Behind is away from where the door swings to.
-fn shut_space(
-    g: &DoorGeometry,
-    closed_rad: f64,
-    trajectory: &[TrajectoryPoint],
-    articulation: &str,
-) -> Option<Box3> {
-    let farthest = trajectory
-        .iter()
-        .filter_map(|p| angle(p, articulation))
-        .max_by(|x, y| (x - closed_rad).abs().total_cmp(&(y - closed_rad).abs()))?;
-    let opening = if farthest >= closed_rad { 1.0 } else { -1.0 };
+/// handle. Behind is away from where the door swings to when it opens (`opening`: the sign
+/// of the angle's change).
+fn shut_space(g: &DoorGeometry, closed_rad: f64, opening: f64) -> Option<Box3> {
     let closed = handle_position(g, closed_rad);
     let swung = handle_position(g, closed_rad + 0.1 * opening);
     let radial = sub(closed, g.hinge_m);
