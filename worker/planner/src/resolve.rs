@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use crate::search::state::{applicable, apply, initial_state};
+use crate::search::state::{applicable, initial_state, successor};
 use crate::task::{OpId, Task};
 
 /// Why a plan does not run in the ground task.
@@ -62,7 +62,7 @@ pub fn resolve_plan(task: &Task, plan: &[String]) -> Result<Vec<OpId>, ResolveEr
             .filter_map(|&o| Some((o, task.ops.get(o as usize)?)))
             .find(|(_, op)| applicable(op, &state))
             .ok_or_else(|| ResolveError::Inapplicable { step, action: text.clone() })?;
-        apply(op, &state, &mut next);
+        successor(task, op, &state, &mut next);
         std::mem::swap(&mut state, &mut next);
         ops.push(id);
     }
@@ -109,7 +109,7 @@ mod tests {
                     let op = &t.ops[*o as usize];
                     assert!(applicable(op, &state), "{text}");
                     let mut next = Vec::new();
-                    apply(op, &state, &mut next);
+                    successor(&t, op, &state, &mut next);
                     state = next;
                 }
             }
@@ -130,7 +130,7 @@ mod tests {
         // that takes any one operator of the name gets this step wrong.
         let step1 = resolve_plan(&t, &["(place c t)".to_string()]).unwrap();
         let mut after = Vec::new();
-        apply(&t.ops[step1[0] as usize], &initial_state(&t), &mut after);
+        successor(&t, &t.ops[step1[0] as usize], &initial_state(&t), &mut after);
         let usable = variants.iter().filter(|op| applicable(op, &after)).count();
         assert_eq!(usable, 1);
         assert!(!applicable(variants[0], &after));

@@ -46,6 +46,21 @@ pub struct Operator {
     pub artificial: bool,
 }
 
+/// A ground rule of a derived predicate: `head` holds when `pos` hold and `neg` do not
+/// (and nothing else makes it hold: derived facts are false unless a rule derives them).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Axiom {
+    /// The derived fact.
+    pub head: FactId,
+    /// Facts that must be true.
+    pub pos: Vec<FactId>,
+    /// Facts that must be false.
+    pub neg: Vec<FactId>,
+    /// The stratum: rules are evaluated stratum by stratum, each to a fixpoint, and a
+    /// rule needs false only facts of lower strata (or basic facts).
+    pub stratum: u32,
+}
+
 /// A ground task.
 #[derive(Clone, Debug)]
 pub struct Task {
@@ -57,6 +72,11 @@ pub struct Task {
     pub actions: Vec<String>,
     /// Operators.
     pub ops: Vec<Operator>,
+    /// Derived predicates' rules, ordered by stratum (empty without `:derived`).
+    pub axioms: Vec<Axiom>,
+    /// For each fact, whether it is derived (set by axioms, never by operators; `init`
+    /// lists only basic facts, and states hold derived facts as the axioms give them).
+    pub derived: Vec<bool>,
     /// The facts true initially (all others are false).
     pub init: Vec<FactId>,
     /// Facts that must be true at the end.
@@ -107,6 +127,11 @@ impl Task {
     /// Number of facts.
     pub fn n_facts(&self) -> usize {
         self.facts.len()
+    }
+
+    /// Whether the task has derived predicates.
+    pub fn has_axioms(&self) -> bool {
+        !self.axioms.is_empty()
     }
 
     /// Whether any operator has conditional effects.

@@ -75,6 +75,10 @@ struct World {
     pred_names: Vec<SmolStr>,
     func_values: FxHashMap<(SmolStr, Vec<u32>), f64>,
     use_costs: bool,
+    /// Derived predicates' rules, in the order of their strata.
+    rules: Vec<pddl::ast::Derived>,
+    /// For each predicate, whether it is derived.
+    derived: Vec<bool>,
 }
 
 /// Validates `plan` for `problem` in `domain`. The domain and problem must be free of errors
@@ -97,6 +101,7 @@ pub fn validate(domain: &Domain, problem: &Problem, plan: &Plan, texts: Texts<'_
             state.insert(g);
         }
     }
+    world.derive(&mut state);
     let plan_lines = LineIndex::new(texts.plan);
     let domain_lines = LineIndex::new(texts.domain);
     let mut cost = 0.0;
@@ -163,6 +168,7 @@ pub fn validate(domain: &Domain, problem: &Problem, plan: &Plan, texts: Texts<'_
         for a in adds {
             state.insert(a);
         }
+        world.derive(&mut state);
         cost += if world.use_costs { step_cost } else { 1.0 };
     }
     if let Some(goal) = &problem.goal {
@@ -223,6 +229,7 @@ pub fn trace(domain: &Domain, problem: &Problem, plan: &Plan) -> Trace {
             state.insert(g);
         }
     }
+    world.derive(&mut state);
     let sorted = |state: &FxHashSet<GAtom>| {
         let mut v: Vec<String> = state.iter().map(|g| world.show(g)).collect();
         v.sort();
@@ -267,6 +274,7 @@ pub fn trace(domain: &Domain, problem: &Problem, plan: &Plan) -> Trace {
             state.remove(d);
         }
         state.extend(adds);
+        world.derive(&mut state);
         entry.added = state.difference(&before).map(|g| world.show(g)).collect();
         entry.deleted = before.difference(&state).map(|g| world.show(g)).collect();
         entry.added.sort();
@@ -285,6 +293,62 @@ pub fn trace(domain: &Domain, problem: &Problem, plan: &Plan) -> Trace {
             out.goals.push((pddl::printer::print_condition(part), holds));
         }
     }
+    out
+}
+
+/// The rules of derived predicates ordered by stratum: a rule comes after the rules of the
+/// derived predicates its body needs false (and with those it needs true). Rules that cannot
+/// be stratified keep their order (the grounder rejects them).
+fn stratified(
+    rules: &[pddl::ast::Derived],
+    pred_index: &FxHashMap<SmolStr, u32>,
+    derived: &[bool],
+) -> Vec<pddl::ast::Derived> {
+    fn walk(c: &Condition, pos: bool, out: &mut Vec<(SmolStr, bool)>) {
+        match &c.kind {
+            ConditionKind::Atom(a) => out.push((a.pred.key(), pos)),
+            ConditionKind::Not(inner) => walk(inner, !pos, out),
+            ConditionKind::And(ps) | ConditionKind::Or(ps) => {
+                ps.iter().for_each(|p| walk(p, pos, out));
+            }
+            ConditionKind::Imply(a, b) => {
+                walk(a, !pos, out);
+                walk(b, pos, out);
+            }
+            ConditionKind::Exists(_, b) | ConditionKind::Forall(_, b) => walk(b, pos, out),
+            ConditionKind::Equal(..) | ConditionKind::Compare(..) | ConditionKind::Error => {}
+        }
+    }
+    let n = derived.len();
+    let mut stratum = vec![0usize; n];
+    let mut deps: Vec<(usize, usize, bool)> = Vec::new();
+    for r in rules {
+        let Some(&h) = pred_index.get(&r.name.key()) else { continue };
+        let mut lits = Vec::new();
+        walk(&r.body, true, &mut lits);
+        for (p, pos) in lits {
+            if let Some(&b) = pred_index.get(&p)
+                && derived[b as usize]
+            {
+                deps.push((h as usize, b as usize, !pos));
+            }
+        }
+    }
+    for _ in 0..=n {
+        let mut changed = false;
+        for &(h, b, neg) in &deps {
+            let need = stratum[b] + usize::from(neg);
+            if stratum[h] < need && need <= n {
+                stratum[h] = need;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    let mut out: Vec<pddl::ast::Derived> = rules.to_vec();
+    out.sort_by_key(|r| pred_index.get(&r.name.key()).map_or(0, |&p| stratum[p as usize]));
     out
 }
 
@@ -334,6 +398,13 @@ impl World {
         let use_costs = problem.metric.as_ref().is_some_and(
             |m| matches!(&m.expr, NumExpr::Fluent(a) if a.pred.is("total-cost") && a.args.is_empty()),
         );
+        let mut derived = vec![false; pred_names.len()];
+        for d in &domain.derived {
+            if let Some(&p) = pred_index.get(&d.name.key()) {
+                derived[p as usize] = true;
+            }
+        }
+        let rules = stratified(&domain.derived, &pred_index, &derived);
         World {
             types,
             objects,
@@ -343,6 +414,39 @@ impl World {
             pred_names,
             func_values,
             use_costs,
+            rules,
+            derived,
+        }
+    }
+
+    /// Sets the derived atoms of `state` from its basic ones: none, then the rules stratum by
+    /// stratum to a fixpoint (a stratum's rules need false only atoms of lower strata).
+    fn derive(&self, state: &mut FxHashSet<GAtom>) {
+        if self.rules.is_empty() {
+            return;
+        }
+        state.retain(|g| !self.derived[g.0 as usize]);
+        loop {
+            let mut new: Vec<GAtom> = Vec::new();
+            for rule in &self.rules {
+                let Some(&pred) = self.pred_index.get(&rule.name.key()) else { continue };
+                let mut env: Env = Vec::new();
+                self.for_each_binding(&rule.params, &mut env, &mut |env| {
+                    let args: Vec<u32> = env.iter().map(|(_, o)| *o).collect();
+                    let head = (pred, args);
+                    if !state.contains(&head) && self.holds(&rule.body, env, state) {
+                        new.push(head);
+                    }
+                    true
+                });
+                if !new.is_empty() {
+                    break; // Lower strata first: start again from the first rule.
+                }
+            }
+            if new.is_empty() {
+                return;
+            }
+            state.extend(new);
         }
     }
 

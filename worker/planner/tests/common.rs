@@ -5,7 +5,7 @@
 use std::collections::{HashMap, VecDeque};
 use std::path::Path;
 
-use planner::search::state::{applicable, apply, initial_state, is_goal};
+use planner::search::state::{applicable, initial_state, is_goal, successor};
 use planner::task::{OpId, Task};
 
 /// A fixture's domain and problem texts.
@@ -42,7 +42,7 @@ pub fn optimal_cost(task: &Task) -> Option<u64> {
         }
         for op in &task.ops {
             if applicable(op, &s) {
-                apply(op, &s, &mut next);
+                successor(task, op, &s, &mut next);
                 let ng = g + u64::from(op.cost);
                 if best.get(&next).is_none_or(|&b| ng < b) {
                     best.insert(next.clone(), ng);
@@ -82,7 +82,7 @@ pub fn reachable_states(task: &Task, cap: usize) -> Vec<Vec<u64>> {
         }
         for op in &task.ops {
             if applicable(op, &s) {
-                apply(op, &s, &mut next);
+                successor(task, op, &s, &mut next);
                 if seen.insert(next.clone()) {
                     queue.push_back(next.clone());
                 }

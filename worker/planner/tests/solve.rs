@@ -135,14 +135,45 @@ fn budgets_and_cancellation_stop_the_search() {
 }
 
 #[test]
-fn derived_predicates_are_rejected_clearly() {
-    let d = "(define (domain d) (:requirements :derived-predicates) (:predicates (p) (q))
-             (:derived (q) (p)) (:action a :parameters () :effect (p)))";
+fn derived_predicates_are_planned_with() {
+    // Recursive reachability through open doors, and a quiet alarm derived by negation over
+    // it: the plan must open d12 and d23 but not d24 before the visit, then close d12.
+    let (d, p) = read("derived", "p01");
+    let (a, t) = task(&d, &p);
+    assert!(t.has_axioms());
+    assert_eq!(optimal_cost(&t), Some(4));
+    for mode in [Mode::SatisficingFirst, Mode::Satisficing, Mode::Optimal] {
+        let r = search(&t, mode, Budget::default(), &mut Unlimited);
+        let Outcome::Plan { ops, cost } = &r.outcome else { panic!("{mode:?}: {:?}", r.outcome) };
+        let text = plan_text(&t, ops);
+        assert!(validate(&a, &d, &p, &text).valid, "{mode:?}:\n{text}");
+        assert!(!text.contains("d24"), "{mode:?} opened the alarm's door:\n{text}");
+        if mode != Mode::SatisficingFirst {
+            assert_eq!(*cost, 4, "{mode:?}:\n{text}");
+        }
+    }
+    // The validator derives too: with d24 open the alarm is not quiet, and the visit fails.
+    let loud = "(open d12 r1 r2)\n(open d24 r2 r4)\n(open d23 r2 r3)\n(visit r3)\n(close d12)\n";
+    let v = validate(&a, &d, &p, loud);
+    assert!(!v.valid);
+    let Some(planner::validate::Failure::Precondition { step, unsatisfied, .. }) = &v.failure
+    else {
+        panic!("{:?}", v.failure)
+    };
+    assert_eq!(*step, 4);
+    assert!(unsatisfied.iter().any(|u| u.contains("quiet")), "{unsatisfied:?}");
+}
+
+#[test]
+fn derived_predicates_that_need_their_own_negation_are_rejected_clearly() {
+    let d = "(define (domain d) (:requirements :derived-predicates :negative-preconditions)
+             (:predicates (p) (q))
+             (:derived (q) (not (q))) (:action a :parameters () :effect (p)))";
     let p = "(define (problem x) (:domain d) (:init) (:goal (q)))";
     let a = pddl::analyze(pddl::Input { domain: d, problem: Some(p), plan: None });
-    assert!(!a.has_errors());
+    assert!(!a.has_errors(), "{:?}", a.diagnostics);
     let err = planner::ground(&a.domain, a.problem.as_ref().unwrap()).unwrap_err();
-    assert!(err.to_string().contains("derived predicates"), "{err}");
+    assert!(err.to_string().contains("not stratifiable"), "{err}");
 }
 
 #[test]

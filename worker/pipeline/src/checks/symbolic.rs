@@ -90,7 +90,7 @@ impl Symbolic {
                 }
             }
             let mut after = Vec::new();
-            state::apply(op, &before, &mut after);
+            state::successor(task, op, &before, &mut after);
             states.push(after);
             steps.push(SymbolicStep { step: key, preconditions, effects });
         }

@@ -10,7 +10,7 @@ use super::bindings::{for_each_binding, objects_of};
 use super::lifted::{Arg, CostExpr, Formula, Lifted};
 use super::reach::{GAtom, Reachable};
 use super::{GroundError, GroundGuard};
-use crate::task::{CondEffect, FactId, GroundStats, Operator, Task};
+use crate::task::{Axiom, CondEffect, FactId, GroundStats, Operator, Task};
 use pddl::ast::BinaryOp;
 use pddl::types::TypeId;
 
@@ -86,6 +86,8 @@ pub(crate) fn instantiate(
     let static_facts = reach.atoms.keys().filter(|a| !g.fluent[a.0 as usize]).count();
     let mut ops: Vec<Operator> = Vec::new();
     let mut seen: FxHashSet<Operator> = FxHashSet::default();
+    let mut axioms: Vec<Axiom> = Vec::new();
+    let mut seen_axioms: FxHashSet<Axiom> = FxHashSet::default();
     for inst in &reach.instances {
         let action = &lifted.actions[inst.action as usize];
         let variant = &action.variants[inst.variant as usize];
@@ -98,6 +100,24 @@ pub(crate) fn instantiate(
         let pre = g.ground_all(&variant.items, &mut env, &action.var_types)?;
         let disjuncts = dnf(&pre)?;
         if disjuncts.is_empty() {
+            continue;
+        }
+        if inst.action as usize >= lifted.n_actions {
+            // A derived predicate's rule: its head, one axiom per disjunct of its body.
+            let Some(e) = action.effects.first() else { continue };
+            let args: Vec<u32> = e.atom.args.iter().map(|a| Grounder::value(&env, *a)).collect();
+            let Some(head) = g.effect_fact((e.atom.pred, args), true) else { continue };
+            let stratum = lifted.strata[e.atom.pred as usize];
+            for (pos, neg) in disjuncts {
+                if pos.binary_search(&head).is_ok() {
+                    continue; // Derives what it needs: adds nothing.
+                }
+                let ax = Axiom { head, pos, neg, stratum };
+                if seen_axioms.insert(ax.clone()) {
+                    g.op_bytes += 4 * (ax.pos.len() + ax.neg.len()) as u64 + 64;
+                    axioms.push(ax);
+                }
+            }
             continue;
         }
         let mut add = Vec::new();
@@ -163,6 +183,10 @@ pub(crate) fn instantiate(
             (vec![goal_fact], Vec::new(), false)
         }
     };
+    axioms.sort_by_key(|a| a.stratum);
+    let derived: Vec<bool> = (0..fact_names.len())
+        .map(|f| g.facts.get(f).is_some_and(|a| lifted.derived[a.0 as usize]))
+        .collect();
     let stats = GroundStats {
         facts: fact_names.len(),
         operators: ops.len(),
@@ -174,6 +198,8 @@ pub(crate) fn instantiate(
         objects: lifted.objects.iter().map(|o| o.to_string()).collect(),
         actions: lifted.action_names.iter().map(|a| a.to_string()).collect(),
         ops,
+        axioms,
+        derived,
         init: init_facts,
         goal_pos,
         goal_neg,

@@ -96,14 +96,70 @@ pub(crate) struct Lifted {
     pub(crate) in_type: Vec<Vec<bool>>,
     pub(crate) preds: Vec<(SmolStr, usize)>,
     pub(crate) function_names: Vec<SmolStr>,
+    /// The actions, then one rule per `(:derived ...)` (from index `n_actions`).
     pub(crate) actions: Vec<LiftedAction>,
     pub(crate) action_names: Vec<SmolStr>,
+    /// How many of `actions` are actions (the rest are derived predicates' rules).
+    pub(crate) n_actions: usize,
+    /// For each predicate, whether it is derived.
+    pub(crate) derived: Vec<bool>,
+    /// For each predicate, its stratum (derived ones are evaluated stratum by stratum).
+    pub(crate) strata: Vec<u32>,
     pub(crate) init: Vec<(u32, Vec<u32>)>,
     pub(crate) init_values: FxHashMap<(u32, Vec<u32>), f64>,
     pub(crate) goal: Formula,
     /// Variables of the goal's quantifiers, with their types.
     pub(crate) goal_var_types: Vec<Vec<TypeId>>,
     pub(crate) use_costs: bool,
+}
+
+/// Strata of the predicates for derived rules `rules`: a rule's head is in a stratum at
+/// least its positive derived body atoms' and above its negated ones'. `None` when no such
+/// numbering exists (a predicate depends on its own negation).
+fn stratify(rules: &[LiftedAction], derived: &[bool], n_preds: usize) -> Option<Vec<u32>> {
+    let mut stratum = vec![0u32; n_preds];
+    let mut deps: Vec<(u32, u32, bool)> = Vec::new(); // (head, body pred, negated)
+    for r in rules {
+        let Some(head) = r.effects.first().map(|e| e.atom.pred) else { continue };
+        for v in &r.variants {
+            for f in &v.items {
+                literals(f, &mut |p, pos| {
+                    if derived[p as usize] {
+                        deps.push((head, p, !pos));
+                    }
+                });
+            }
+        }
+    }
+    deps.sort_unstable();
+    deps.dedup();
+    for _ in 0..=n_preds {
+        let mut changed = false;
+        for &(h, b, neg) in &deps {
+            let need = stratum[b as usize] + u32::from(neg);
+            if stratum[h as usize] < need {
+                stratum[h as usize] = need;
+                changed = true;
+            }
+        }
+        if !changed {
+            return Some(stratum);
+        }
+        if stratum.iter().any(|&s| s as usize > n_preds) {
+            return None;
+        }
+    }
+    None
+}
+
+/// Calls `f(predicate, positive)` for every literal of a formula in negation normal form.
+fn literals(f: &Formula, out: &mut impl FnMut(u32, bool)) {
+    match f {
+        Formula::Lit(a, pos) => out(a.pred, *pos),
+        Formula::And(ps) | Formula::Or(ps) => ps.iter().for_each(|p| literals(p, out)),
+        Formula::Exists(_, b) | Formula::Forall(_, b) => literals(b, out),
+        Formula::True | Formula::False | Formula::Eq(..) => {}
+    }
 }
 
 /// Maximum number of precondition variants per action before giving up on splitting.
@@ -120,13 +176,6 @@ struct Lowering<'a> {
 }
 
 pub(crate) fn lower(domain: &Domain, problem: &Problem) -> Result<Lifted, GroundError> {
-    if let Some(d) = domain.derived.first() {
-        return Err(GroundError::Unsupported {
-            feature: "derived predicates (`:derived`)".into(),
-            file: FileRole::Domain,
-            span: d.span,
-        });
-    }
     let types = TypeTable::new(domain);
     let mut objects: Vec<SmolStr> = Vec::new();
     let mut obj_types: Vec<Vec<TypeId>> = Vec::new();
@@ -205,6 +254,24 @@ pub(crate) fn lower(domain: &Domain, problem: &Problem) -> Result<Lifted, Ground
         action_names.push(a.name.key());
         actions.push(low.action(a)?);
     }
+    // Derived predicates' rules, after the actions: each an action whose parameters are the
+    // head's, whose precondition is the body and whose one effect adds the head.
+    let n_actions = actions.len();
+    let mut derived = vec![false; preds.len()];
+    for d in &domain.derived {
+        let pred = low.pred(&d.name)?;
+        derived[pred as usize] = true;
+        action_names.push(d.name.key());
+        actions.push(low.derived_rule(d, pred)?);
+    }
+    let strata = stratify(&actions[n_actions..], &derived, preds.len()).ok_or_else(|| {
+        GroundError::Unsupported {
+            feature: "derived predicates that depend on their own negation (not stratifiable)"
+                .into(),
+            file: FileRole::Domain,
+            span: domain.derived.first().map_or(Span::at(0), |d| d.span),
+        }
+    })?;
     low.file = FileRole::Problem;
     let mut init = Vec::new();
     let mut init_values = FxHashMap::default();
@@ -248,6 +315,9 @@ pub(crate) fn lower(domain: &Domain, problem: &Problem) -> Result<Lifted, Ground
         function_names,
         actions,
         action_names,
+        n_actions,
+        derived,
+        strata,
         init,
         init_values,
         goal: simplify(goal),
@@ -332,6 +402,33 @@ impl Lowering<'_> {
             effects,
             cost,
             cost_span: a.effect.as_ref().map_or(a.span, |e| e.span),
+        })
+    }
+
+    /// A derived predicate's rule as an action adding its head.
+    fn derived_rule(
+        &mut self,
+        d: &pddl::ast::Derived,
+        pred: u32,
+    ) -> Result<LiftedAction, GroundError> {
+        self.var_types.clear();
+        self.scope.clear();
+        let params = self.bind(&d.params);
+        let body = simplify(self.formula(&d.body, true)?);
+        let head = LAtom { pred, args: params.iter().map(|&v| Arg::Var(v)).collect() };
+        let variants = split_variants(&body, &params);
+        Ok(LiftedAction {
+            n_params: params.len(),
+            var_types: std::mem::take(&mut self.var_types),
+            variants,
+            effects: vec![EffectItem {
+                vars: Vec::new(),
+                cond: Formula::True,
+                atom: head,
+                add: true,
+            }],
+            cost: Vec::new(),
+            cost_span: d.span,
         })
     }
 

@@ -108,7 +108,10 @@ pub fn ground_with(
     let mut guard = GroundGuard { control, ticks: 0, max_memory_bytes };
     let reach = reach::reachable(&lifted, &mut guard)?;
     let mut task = instantiate::instantiate(&lifted, &reach, &mut guard)?;
-    relevance::prune_irrelevant(&mut task);
+    if !task.has_axioms() {
+        // (With derived predicates, relevance would have to follow the rules too.)
+        relevance::prune_irrelevant(&mut task);
+    }
     sort_operators(&mut task);
     Ok(task)
 }

@@ -1,22 +1,54 @@
 //! The FF heuristic: additive costs of the relaxed task (h_add), a relaxed plan extracted
 //! from the best supporters, its cost as the estimate, and its operators applicable in the
 //! state as preferred operators (Hoffmann and Nebel 2001; Fast Downward's `ff`).
+//!
+//! The exploration stops once every goal proposition has its final cost (what the relaxed
+//! plan needs is settled by then), and works on flat arrays: the relaxed operators'
+//! preconditions, effects and the operators each proposition enables, each in one vector.
 
 use super::queue::Queue;
 use super::relaxed::{CostModel, RelaxedTask};
 use crate::task::{OpId, Task};
 
-const INF: u64 = u64::MAX;
+const INF: u32 = u32::MAX;
 
-// Costs are kept below `u32::MAX` so the queue's keys fit; saturating sums stay ordered.
+/// Rows of `u32`s in one vector: row `i` is `data[start[i]..start[i + 1]]`.
+struct Rows {
+    start: Vec<u32>,
+    data: Vec<u32>,
+}
+
+impl Rows {
+    fn new<'a>(rows: impl Iterator<Item = &'a [u32]>) -> Rows {
+        let mut start = vec![0u32];
+        let mut data = Vec::new();
+        for r in rows {
+            data.extend_from_slice(r);
+            start.push(data.len() as u32);
+        }
+        Rows { start, data }
+    }
+
+    #[inline]
+    fn row(&self, i: usize) -> &[u32] {
+        &self.data[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+}
 
 /// The FF heuristic's state between evaluations.
 pub struct FfHeuristic {
     relaxed: RelaxedTask,
-    cost: Vec<u64>,
+    pre: Rows,
+    eff: Rows,
+    needed_by: Rows,
+    op_cost: Vec<u32>,
+    /// Distinct goal propositions.
+    goal: Vec<u32>,
+    is_goal: Vec<bool>,
+    cost: Vec<u32>,
     supporter: Vec<u32>,
     unsat: Vec<u32>,
-    op_sum: Vec<u64>,
+    op_sum: Vec<u32>,
     queue: Queue,
     marked_op: Vec<bool>,
     marked_prop: Vec<bool>,
@@ -30,7 +62,25 @@ impl FfHeuristic {
         let relaxed = RelaxedTask::new(task, costs);
         let n_props = relaxed.n_props;
         let n_ops = relaxed.ops.len();
+        let pre = Rows::new(relaxed.ops.iter().map(|o| o.pre.as_slice()));
+        let eff = Rows::new(relaxed.ops.iter().map(|o| o.eff.as_slice()));
+        let needed_by = Rows::new(relaxed.needed_by.iter().map(Vec::as_slice));
+        // Costs stay far below `u32::MAX` so sums saturate without wrapping into order.
+        let op_cost = relaxed.ops.iter().map(|o| o.cost.min(1 << 24)).collect();
+        let mut goal = relaxed.goal.clone();
+        goal.sort_unstable();
+        goal.dedup();
+        let mut is_goal = vec![false; n_props];
+        for &g in &goal {
+            is_goal[g as usize] = true;
+        }
         FfHeuristic {
+            pre,
+            eff,
+            needed_by,
+            op_cost,
+            goal,
+            is_goal,
             cost: vec![INF; n_props],
             supporter: vec![u32::MAX; n_props],
             unsat: vec![0; n_ops],
@@ -49,15 +99,14 @@ impl FfHeuristic {
     pub fn evaluate(&mut self, state: &[u64]) -> Option<u64> {
         self.preferred.clear();
         self.h_add(state);
-        let r = &self.relaxed;
-        if r.goal.iter().any(|&g| self.cost[g as usize] == INF) {
+        if self.goal.iter().any(|&g| self.cost[g as usize] == INF) {
             return None;
         }
         // Relaxed plan extraction.
         self.marked_op.iter_mut().for_each(|m| *m = false);
         self.marked_prop.iter_mut().for_each(|m| *m = false);
         self.stack.clear();
-        self.stack.extend(r.goal.iter().copied());
+        self.stack.extend(self.goal.iter().copied());
         let mut h: u64 = 0;
         while let Some(p) = self.stack.pop() {
             if self.marked_prop[p as usize] {
@@ -70,12 +119,13 @@ impl FfHeuristic {
             }
             if !self.marked_op[sup as usize] {
                 self.marked_op[sup as usize] = true;
-                let op = &r.ops[sup as usize];
+                let op = &self.relaxed.ops[sup as usize];
                 h += u64::from(op.cost);
-                if op.pre.iter().all(|&q| self.cost[q as usize] == 0) {
+                let pre = self.pre.row(sup as usize);
+                if !op.axiom && pre.iter().all(|&q| self.cost[q as usize] == 0) {
                     self.preferred.push(op.op);
                 }
-                self.stack.extend(op.pre.iter().copied());
+                self.stack.extend_from_slice(pre);
             }
         }
         self.preferred.sort_unstable();
@@ -89,48 +139,72 @@ impl FfHeuristic {
     }
 
     fn h_add(&mut self, state: &[u64]) {
-        let r = &self.relaxed;
-        self.cost.iter_mut().for_each(|c| *c = INF);
-        self.supporter.iter_mut().for_each(|s| *s = u32::MAX);
-        for (i, op) in r.ops.iter().enumerate() {
-            self.unsat[i] = op.pre.len() as u32;
-            self.op_sum[i] = 0;
+        // Locals, so the inner loop keeps its slices in registers.
+        let FfHeuristic {
+            relaxed,
+            pre,
+            eff,
+            needed_by,
+            op_cost,
+            goal,
+            is_goal,
+            cost,
+            supporter,
+            unsat,
+            op_sum,
+            queue,
+            ..
+        } = self;
+        let (cost, supporter, unsat, op_sum) =
+            (&mut cost[..], &mut supporter[..], &mut unsat[..], &mut op_sum[..]);
+        let (op_cost, is_goal) = (&op_cost[..], &is_goal[..]);
+        cost.fill(INF);
+        supporter.fill(u32::MAX);
+        for (u, w) in unsat.iter_mut().zip(pre.start.windows(2)) {
+            *u = w[1] - w[0];
         }
-        self.queue.clear();
-        let cost = &mut self.cost;
-        let queue = &mut self.queue;
-        r.for_each_true(state, |p| {
+        op_sum.fill(0);
+        queue.clear();
+        relaxed.for_each_true(state, |p| {
             cost[p as usize] = 0;
             queue.push(0, p);
         });
-        for &o in &r.no_pre {
-            let op = &r.ops[o as usize];
-            let c = u64::from(op.cost);
-            for &e in &op.eff {
-                if c < self.cost[e as usize] {
-                    self.cost[e as usize] = c;
-                    self.supporter[e as usize] = o;
-                    self.queue.push(c as u32, e);
+        for &o in &relaxed.no_pre {
+            let c = op_cost[o as usize];
+            for &e in eff.row(o as usize) {
+                if c < cost[e as usize] {
+                    cost[e as usize] = c;
+                    supporter[e as usize] = o;
+                    queue.push(c, e);
                 }
             }
         }
-        while let Some((c, p)) = self.queue.pop() {
-            let c = u64::from(c);
-            if c > self.cost[p as usize] {
+        let mut goals_left = goal.len();
+        while let Some((c, p)) = queue.pop() {
+            if c > cost[p as usize] {
                 continue;
             }
-            for &o in &r.needed_by[p as usize] {
+            if is_goal[p as usize] {
+                goals_left -= 1;
+                if goals_left == 0 {
+                    // Every goal's cost is final, and so is all the relaxed plan needs.
+                    break;
+                }
+            }
+            for &o in needed_by.row(p as usize) {
                 let oi = o as usize;
-                self.unsat[oi] -= 1;
-                self.op_sum[oi] = self.op_sum[oi].saturating_add(c);
-                if self.unsat[oi] == 0 {
-                    let op = &r.ops[oi];
-                    let total = self.op_sum[oi].saturating_add(u64::from(op.cost));
-                    for &e in &op.eff {
-                        if total < self.cost[e as usize] {
-                            self.cost[e as usize] = total;
-                            self.supporter[e as usize] = o;
-                            self.queue.push(total.min(u64::from(u32::MAX - 1)) as u32, e);
+                let left = unsat[oi] - 1;
+                unsat[oi] = left;
+                let sum = op_sum[oi].saturating_add(c);
+                op_sum[oi] = sum;
+                if left == 0 {
+                    let total = sum.saturating_add(op_cost[oi]).min(INF - 1);
+                    for &e in eff.row(oi) {
+                        let ce = &mut cost[e as usize];
+                        if total < *ce {
+                            *ce = total;
+                            supporter[e as usize] = o;
+                            queue.push(total, e);
                         }
                     }
                 }

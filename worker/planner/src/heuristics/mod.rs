@@ -5,6 +5,7 @@
 //! dead end). Evaluations are pure functions of the state (no history).
 
 pub mod ff;
+pub mod landmarks;
 pub mod lm_cut;
 pub mod queue;
 pub mod relaxed;

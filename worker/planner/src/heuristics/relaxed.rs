@@ -19,6 +19,9 @@ pub struct RelaxedOp {
     pub op: OpId,
     /// Whether it is a conditional effect (not the operator's unconditional part).
     pub conditional: bool,
+    /// Whether it is a derived predicate's rule (cost 0, not an operator: `op` is
+    /// meaningless).
+    pub axiom: bool,
 }
 
 /// The relaxed task.
@@ -60,8 +63,12 @@ impl RelaxedTask {
         let mut neg_prop = vec![None; n_facts];
         let mut n_props = n_facts as u32;
         let mut negated_facts = Vec::new();
+        // A derived fact's "false" is not achieved by any operator; conditions that need
+        // it false are taken as met (the relaxation over-approximates).
         let mut need_neg = |f: FactId, neg_prop: &mut Vec<Option<u32>>| {
-            if neg_prop[f as usize].is_none() {
+            if neg_prop[f as usize].is_none()
+                && !task.derived.get(f as usize).copied().unwrap_or(false)
+            {
                 neg_prop[f as usize] = Some(n_props);
                 negated_facts.push((f, n_props));
                 n_props += 1;
@@ -80,6 +87,11 @@ impl RelaxedTask {
         for &f in &task.goal_neg {
             need_neg(f, &mut neg_prop);
         }
+        for ax in &task.axioms {
+            for &f in &ax.neg {
+                need_neg(f, &mut neg_prop);
+            }
+        }
         let mut ops = Vec::new();
         for (i, op) in task.ops.iter().enumerate() {
             let base_cost = match costs {
@@ -96,6 +108,7 @@ impl RelaxedTask {
                 cost: base_cost,
                 op: i as OpId,
                 conditional: false,
+                axiom: false,
             });
             for c in &op.cond {
                 let mut cpre = pre.clone();
@@ -115,8 +128,21 @@ impl RelaxedTask {
                     cost,
                     op: i as OpId,
                     conditional: true,
+                    axiom: false,
                 });
             }
+        }
+        for ax in &task.axioms {
+            let mut pre: Vec<u32> = ax.pos.clone();
+            pre.extend(ax.neg.iter().filter_map(|&f| neg_prop[f as usize]));
+            ops.push(RelaxedOp {
+                pre,
+                eff: vec![ax.head],
+                cost: 0,
+                op: OpId::MAX,
+                conditional: false,
+                axiom: true,
+            });
         }
         let mut goal: Vec<u32> = task.goal_pos.clone();
         goal.extend(task.goal_neg.iter().filter_map(|&f| neg_prop[f as usize]));

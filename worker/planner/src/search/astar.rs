@@ -5,7 +5,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use super::state::{StateRegistry, apply, initial_state, is_goal, words_for};
+use super::state::{StateRegistry, initial_state, is_goal, successor, words_for};
 use super::successors::SuccessorGenerator;
 use super::{
     Budget, CHECK_EVERY, Control, LimitKind, Outcome, SearchResult, SearchStats, Unsolvable,
@@ -87,13 +87,16 @@ pub fn astar_with(
         }
         stats.expanded += 1;
         succ_gen.applicable(task, &state, &mut applicable);
-        stubborn.prune(task, &state, &mut applicable);
+        if !task.has_axioms() {
+            // (Derived facts couple operators the pruning does not see.)
+            stubborn.prune(task, &state, &mut applicable);
+        }
         let gu = g[idu];
         for &op in &applicable {
             stats.generated += 1;
             let o = &task.ops[op as usize];
             let new_g = gu + u64::from(o.cost);
-            apply(o, &state, &mut next);
+            successor(task, o, &state, &mut next);
             let (sid, new) = registry.insert(&next);
             let s = sid as usize;
             if new {

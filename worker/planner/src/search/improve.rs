@@ -4,7 +4,7 @@
 //! fixed expansion budget so the result stays deterministic.
 
 use super::lazy::{LazyConfig, lazy_search};
-use super::state::{applicable, apply, initial_state, is_goal};
+use super::state::{applicable, initial_state, is_goal, successor};
 use super::{Budget, Control, Outcome};
 use crate::heuristics::ff::FfHeuristic;
 use crate::heuristics::relaxed::CostModel;
@@ -38,7 +38,7 @@ pub fn eliminate_redundant(task: &Task, plan: &[OpId]) -> Vec<OpId> {
             if j > i && !applicable(o, &state) {
                 continue;
             }
-            apply(o, &state, &mut next);
+            successor(task, o, &state, &mut next);
             std::mem::swap(&mut state, &mut next);
             kept.push(op);
         }
@@ -75,7 +75,7 @@ pub fn improve(
             bound: Some(best_cost),
             max_evaluations: Some(evaluations_per_phase),
         };
-        let result = lazy_search(task, &mut h, config, budget, control);
+        let result = lazy_search(task, &mut h, None, config, budget, control);
         match result.outcome {
             Outcome::Plan { ops, .. } => {
                 let ops = eliminate_redundant(task, &ops);

@@ -2,11 +2,13 @@
 //! and `lazy_wastar` with `preferred=[ff], boost=1000`: successors enter the open lists with
 //! their parent's estimate and are evaluated only when taken out; a regular and a
 //! preferred-only list alternate, and the preferred list gets 1000 extra turns whenever the
-//! best estimate improves. Greedy (key h) or weighted A* (key g + w·h, reopening states
+//! best estimate improves. With the landmark count beside FF (lama-first), each has its
+//! regular and preferred-only list, four in all, and either's progress boosts both preferred
+//! lists. Greedy (key h) or weighted A* (key g + w·h, reopening states
 //! reached more cheaply), with an optional cost bound.
 
 use super::open_list::Alternation;
-use super::state::{StateRegistry, apply, initial_state, is_goal, words_for};
+use super::state::{StateRegistry, initial_state, is_goal, successor, words_for};
 use super::successors::SuccessorGenerator;
 use super::{
     Budget, CHECK_EVERY, Control, LimitKind, Outcome, SearchResult, SearchStats, Unsolvable,
@@ -14,12 +16,16 @@ use super::{
 };
 use crate::heuristics::Heuristic;
 use crate::heuristics::ff::FfHeuristic;
+use crate::heuristics::landmarks::LandmarkCount;
 use crate::heuristics::relaxed::CostModel;
 use crate::task::{OpId, Task};
 
 const BOOST: i64 = 1000;
-const REGULAR: usize = 0;
-const PREFERRED: usize = 1;
+/// Open lists: FF's regular and preferred-only ones, then the landmark count's.
+const FF_REGULAR: usize = 0;
+const FF_PREFERRED: usize = 1;
+const LM_REGULAR: usize = 2;
+const LM_PREFERRED: usize = 3;
 
 /// How a lazy search orders and bounds its open list.
 #[derive(Clone, Copy, Debug)]
@@ -32,27 +38,73 @@ pub struct LazyConfig {
     pub max_evaluations: Option<u64>,
 }
 
-/// Lazy greedy best-first search with FF (unit costs, as lama-first) on `task`.
+/// Lazy greedy best-first search on `task` as lama-first: FF and the landmark count
+/// (unit costs), alternating, with FF's preferred operators.
 pub fn lazy_greedy(task: &Task, budget: Budget, control: &mut dyn Control) -> SearchResult {
     let mut ff = FfHeuristic::new(task, CostModel::Unit);
+    let lm = LandmarkCount::new(task);
     let config = LazyConfig { weight: None, bound: None, max_evaluations: None };
-    lazy_search(task, &mut ff, config, budget, control)
+    lazy_search(task, &mut ff, Some(&lm), config, budget, control)
 }
 
-/// Runs a lazy best-first search.
+/// The landmark count's per-state part: accepted landmarks and estimates.
+struct LandmarkState<'a> {
+    lm: &'a LandmarkCount,
+    /// Accepted landmarks of every registered state, `lm.words()` words each.
+    accepted: Vec<u64>,
+    h: Vec<u64>,
+    scratch: Vec<u64>,
+}
+
+impl LandmarkState<'_> {
+    fn of(&self, id: u32) -> &[u64] {
+        let w = self.lm.words();
+        &self.accepted[id as usize * w..(id as usize + 1) * w]
+    }
+
+    /// Registers state `id` (the next id) reached from `parent`, or initial.
+    fn register(&mut self, parent: Option<u32>, state: &[u64]) -> u64 {
+        let w = self.lm.words();
+        self.scratch.resize(w, 0);
+        let mut scratch = std::mem::take(&mut self.scratch);
+        match parent {
+            Some(p) => self.lm.progress(self.of(p), state, &mut scratch),
+            None => self.lm.initial(state, &mut scratch),
+        }
+        let h = self.lm.value(&scratch, state);
+        self.accepted.extend_from_slice(&scratch);
+        self.scratch = scratch;
+        self.h.push(h);
+        h
+    }
+}
+
+/// Runs a lazy best-first search with `h` (FF-like, with preferred operators) and, when
+/// given, the landmark count alternating with it.
 pub fn lazy_search(
     task: &Task,
     h: &mut dyn Heuristic,
+    landmarks: Option<&LandmarkCount>,
     config: LazyConfig,
     budget: Budget,
     control: &mut dyn Control,
 ) -> SearchResult {
     let mut stats = SearchStats::default();
+    if let Some(lm) = landmarks {
+        stats.landmarks = lm.graph().len() as u64;
+        stats.landmark_orderings = lm.graph().n_orderings() as u64;
+    }
     let succ_gen = SuccessorGenerator::new(task);
     let mut registry = StateRegistry::new(words_for(task.n_facts()));
     let mut parents: Vec<(u32, OpId)> = Vec::new();
     let mut g: Vec<u64> = Vec::new();
     let mut hval: Vec<u64> = Vec::new();
+    let mut lms = landmarks.map(|lm| LandmarkState {
+        lm,
+        accepted: Vec::new(),
+        h: Vec::new(),
+        scratch: Vec::new(),
+    });
     let init = initial_state(task);
     let (init_id, _) = registry.insert(&init);
     parents.push((u32::MAX, 0));
@@ -63,34 +115,48 @@ pub fn lazy_search(
     };
     hval.push(h0);
     stats.initial_h = Some(h0);
+    let mut best_lm = lms.as_mut().map_or(0, |l| l.register(None, &init));
     let bound = config.bound.unwrap_or(u64::MAX);
     let mut best_h = h0;
-    let mut open: Alternation<(u32, OpId)> = Alternation::new(2);
+    let n_queues = if lms.is_some() { 4 } else { 2 };
+    let mut open: Alternation<(u32, OpId)> = Alternation::new(n_queues);
     let mut applicable: Vec<OpId> = Vec::new();
     let mut next = Vec::new();
     let mut state = init.clone();
     let mut preferred: Vec<OpId> = h.preferred().to_vec();
     let mut expand_id = init_id;
+    let key_of = |gs: u64, cost: u64, hs: u64| -> usize {
+        let key = match config.weight {
+            None => hs,
+            Some(w) => gs + cost + w.saturating_mul(hs),
+        };
+        usize::try_from(key).unwrap_or(usize::MAX / 2)
+    };
     loop {
-        // Expand `expand_id` (in `state`, with estimate hval and preferred operators).
+        // Expand `expand_id` (in `state`, with estimates and preferred operators).
         stats.expanded += 1;
         succ_gen.applicable(task, &state, &mut applicable);
         let gs = g[expand_id as usize];
         let hs = hval[expand_id as usize];
+        let hl = lms.as_ref().map_or(0, |l| l.h[expand_id as usize]);
         for &op in applicable.iter() {
             let cost = u64::from(task.ops[op as usize].cost);
             if gs + cost >= bound {
                 continue;
             }
             stats.generated += 1;
-            let key = match config.weight {
-                None => hs,
-                Some(w) => gs + cost + w.saturating_mul(hs),
-            };
-            let key = usize::try_from(key).unwrap_or(usize::MAX / 2);
-            open.push(REGULAR, key, (expand_id, op));
-            if preferred.binary_search(&op).is_ok() {
-                open.push(PREFERRED, key, (expand_id, op));
+            let is_preferred = preferred.binary_search(&op).is_ok();
+            let key = key_of(gs, cost, hs);
+            open.push(FF_REGULAR, key, (expand_id, op));
+            if is_preferred {
+                open.push(FF_PREFERRED, key, (expand_id, op));
+            }
+            if lms.is_some() {
+                let key = key_of(gs, cost, hl);
+                open.push(LM_REGULAR, key, (expand_id, op));
+                if is_preferred {
+                    open.push(LM_PREFERRED, key, (expand_id, op));
+                }
             }
         }
         // Take the next successor that is new (or reached more cheaply, for weighted A*).
@@ -113,7 +179,10 @@ pub fn lazy_search(
                 return SearchResult { outcome: Outcome::Unsolvable(Unsolvable::Exhausted), stats };
             };
             let new_g = g[parent as usize] + u64::from(task.ops[op as usize].cost);
-            apply(&task.ops[op as usize], registry.get(parent), &mut next);
+            if new_g >= bound {
+                continue;
+            }
+            successor(task, &task.ops[op as usize], registry.get(parent), &mut next);
             let (id, new) = registry.insert(&next);
             if !new {
                 let reopen = config.weight.is_some()
@@ -135,6 +204,7 @@ pub fn lazy_search(
             }
             parents.push((parent, op));
             g.push(new_g);
+            let hl = lms.as_mut().map_or(0, |l| l.register(Some(parent), &next));
             if is_goal(task, &next) {
                 hval.push(0);
                 stats.registered = registry.len() as u64;
@@ -148,9 +218,20 @@ pub fn lazy_search(
                 continue;
             };
             hval.push(hv);
+            let mut progress = false;
             if hv < best_h {
                 best_h = hv;
-                open.boost(PREFERRED, BOOST);
+                progress = true;
+            }
+            if lms.is_some() && hl < best_lm {
+                best_lm = hl;
+                progress = true;
+            }
+            if progress {
+                open.boost(FF_PREFERRED, BOOST);
+                if lms.is_some() {
+                    open.boost(LM_PREFERRED, BOOST);
+                }
             }
             preferred.clear();
             preferred.extend_from_slice(h.preferred());

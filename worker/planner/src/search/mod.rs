@@ -93,6 +93,10 @@ pub struct SearchStats {
     pub registered: u64,
     /// The heuristic value of the initial state.
     pub initial_h: Option<u64>,
+    /// Landmarks found (satisficing search; 0 without the landmark count).
+    pub landmarks: u64,
+    /// Orderings between them.
+    pub landmark_orderings: u64,
 }
 
 /// What a search found.

@@ -2,6 +2,49 @@
 
 use crate::task::{FactId, Operator, Task};
 
+/// Sets the derived facts of `state` from its basic facts: all false, then the rules
+/// stratum by stratum, each stratum to a fixpoint.
+pub fn evaluate_axioms(task: &Task, state: &mut [u64]) {
+    if task.axioms.is_empty() {
+        return;
+    }
+    for ax in &task.axioms {
+        clear(state, ax.head);
+    }
+    let mut start = 0;
+    while start < task.axioms.len() {
+        let stratum = task.axioms[start].stratum;
+        let end = task.axioms[start..]
+            .iter()
+            .position(|a| a.stratum != stratum)
+            .map_or(task.axioms.len(), |k| start + k);
+        let rules = &task.axioms[start..end];
+        loop {
+            let mut changed = false;
+            for ax in rules {
+                if !holds(state, ax.head)
+                    && ax.pos.iter().all(|&f| holds(state, f))
+                    && ax.neg.iter().all(|&f| !holds(state, f))
+                {
+                    set(state, ax.head);
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        start = end;
+    }
+}
+
+/// Writes into `out` the state that applying `op` in `state` leads to, derived facts
+/// included ([`apply`], then [`evaluate_axioms`]).
+pub fn successor(task: &Task, op: &Operator, state: &[u64], out: &mut Vec<u64>) {
+    apply(op, state, out);
+    evaluate_axioms(task, out);
+}
+
 /// A registered state's index.
 pub type StateId = u32;
 
@@ -32,6 +75,7 @@ pub fn initial_state(task: &Task) -> Vec<u64> {
     for &f in &task.init {
         set(&mut s, f);
     }
+    evaluate_axioms(task, &mut s);
     s
 }
 
@@ -49,7 +93,8 @@ pub fn is_goal(task: &Task, state: &[u64]) -> bool {
 }
 
 /// Writes into `out` the state that applying `op` in `state` leads to: conditional effects
-/// are evaluated in `state`, then all deletes, then all adds.
+/// are evaluated in `state`, then all deletes, then all adds. Derived facts are left as they
+/// were: [`successor`] updates them too.
 pub fn apply(op: &Operator, state: &[u64], out: &mut Vec<u64>) {
     out.clear();
     out.extend_from_slice(state);
