@@ -34,6 +34,10 @@ pub struct BenchArgs {
     /// Optimal planning (A* with LM-cut; Fast Downward: astar(lmcut())).
     #[arg(long)]
     optimal: bool,
+    /// Satisficing: pddl-art returns its first plan (`plan --first`), as lama-first does,
+    /// instead of spending effort making it shorter.
+    #[arg(long, conflicts_with = "optimal")]
+    first: bool,
     /// Per-run time limit in seconds.
     #[arg(long, value_name = "S", default_value_t = 60.0)]
     time_limit: f64,
@@ -138,7 +142,11 @@ pub fn run(args: BenchArgs) -> u8 {
         errln!("error: cannot create `{}`: {e}", tmp.display());
         return exit::INPUT_IO;
     }
-    let mode = if args.optimal { "optimal: A* with LM-cut" } else { "satisficing" };
+    let mode = match (args.optimal, args.first) {
+        (true, _) => "optimal: A* with LM-cut",
+        (false, true) => "satisficing, first plan",
+        (false, false) => "satisficing, first plan made shorter",
+    };
     let fd_config = if args.optimal { "astar(lmcut())" } else { "lama-first" };
     outln!(
         "# pddl-art bench: {} instances, {mode}, {} run(s) each, {} s limit",
@@ -318,6 +326,9 @@ fn run_ours(me: &Path, domain: &Path, problem: &Path, args: &BenchArgs) -> RunRe
         .arg(args.time_limit.to_string());
     if args.optimal {
         cmd.arg("--optimal");
+    }
+    if args.first {
+        cmd.arg("--first");
     }
     let start = Instant::now();
     let out = cmd.output();
@@ -505,6 +516,31 @@ fn summary(rows: &[Row], optimal: bool) {
         ratios.unwrap_or(0.0),
         wall.unwrap_or(0.0) / fd_wall.unwrap_or(1.0).max(1e-9),
         search.unwrap_or(0.0) / fd_search.unwrap_or(1.0).max(1e-9)
+    );
+    // Per instance, over the instances either solved: search-time ratio pddl-art / FD, an
+    // instance only pddl-art solved counting as 0 and one only FD solved as infinite.
+    // Times under 0.1 ms count as 0.1 ms on both sides (FD prints whole microseconds).
+    let search_of = |r: &RunResult| r.search_s.unwrap_or(f64::INFINITY).max(1e-4);
+    let per_instance = median(
+        fd_rows
+            .iter()
+            .filter_map(|r| match (r.ours.solved, fd(r).solved) {
+                (true, true) => Some(search_of(&r.ours) / search_of(&fd(r))),
+                (true, false) => Some(0.0),
+                (false, true) => Some(f64::INFINITY),
+                (false, false) => None,
+            })
+            .collect(),
+    );
+    let both: Vec<&&Row> = fd_rows.iter().filter(|r| r.ours.solved && fd(r).solved).collect();
+    let (len_ours, len_fd): (usize, usize) = both
+        .iter()
+        .map(|r| (r.ours.length.unwrap_or(0), fd(r).length.unwrap_or(0)))
+        .fold((0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    outln!(
+        "per instance (either solved): median search ratio pddl-art / FD {:.3}; on the {} both solved, total length {len_ours} vs FD {len_fd}",
+        per_instance.unwrap_or(f64::NAN),
+        both.len()
     );
     if optimal {
         let both: Vec<&&Row> = fd_rows.iter().filter(|r| r.ours.solved && fd(r).solved).collect();

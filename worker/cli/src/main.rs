@@ -69,6 +69,10 @@ enum Command {
         /// Find a cheapest plan (A* with LM-cut) instead of any plan, fast.
         #[arg(long)]
         optimal: bool,
+        /// Return the first plan found, without spending effort making it shorter (as
+        /// Fast Downward's lama-first).
+        #[arg(long, conflicts_with = "optimal")]
+        first: bool,
         /// Stop after this many seconds (exit code 30).
         #[arg(long, value_name = "S")]
         time_limit: Option<f64>,
@@ -179,6 +183,7 @@ fn main() -> ExitCode {
             domain,
             problem,
             optimal,
+            first,
             time_limit,
             max_expansions,
             memory_limit,
@@ -188,6 +193,7 @@ fn main() -> ExitCode {
             domain,
             problem,
             optimal,
+            first,
             time_limit,
             max_expansions,
             memory_limit_mib: memory_limit,

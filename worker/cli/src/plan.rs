@@ -1,4 +1,4 @@
-//! `pddl-art plan DOMAIN PROBLEM [--optimal] [--time-limit S] [--out PLAN] [--json]`.
+//! `pddl-art plan DOMAIN PROBLEM [--optimal | --first] [--time-limit S] [--out PLAN] [--json]`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -17,6 +17,7 @@ pub struct PlanArgs {
     pub domain: PathBuf,
     pub problem: PathBuf,
     pub optimal: bool,
+    pub first: bool,
     pub time_limit: Option<f64>,
     pub max_expansions: Option<u64>,
     pub memory_limit_mib: u64,
@@ -89,7 +90,11 @@ pub fn run(args: PlanArgs) -> u8 {
         max_expansions: args.max_expansions,
         max_memory_bytes: Some(args.memory_limit_mib << 20),
     };
-    let mode = if args.optimal { Mode::Optimal } else { Mode::Satisficing };
+    let mode = match (args.optimal, args.first) {
+        (true, _) => Mode::Optimal,
+        (false, true) => Mode::SatisficingFirst,
+        (false, false) => Mode::Satisficing,
+    };
     watchdog.enter(Phase::Search);
     let result = planner::search::search(&task, mode, budget, &mut control);
     watchdog.enter(Phase::Done);
