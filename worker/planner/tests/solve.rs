@@ -165,6 +165,21 @@ fn derived_predicates_are_planned_with() {
 }
 
 #[test]
+fn loops_are_cut_out_of_plans() {
+    let (d, p) = read("derived", "p01");
+    let (a, t) = task(&d, &p);
+    let steps = ["(open d12 r1 r2)", "(open d24 r2 r4)", "(close d24)", "(open d23 r2 r3)"];
+    let steps: Vec<String> =
+        steps.iter().chain(&["(visit r3)", "(close d12)"]).map(|s| s.to_string()).collect();
+    let ops = planner::resolve_plan(&t, &steps).unwrap();
+    let cut = planner::search::improve::remove_loops(&t, &ops);
+    let text = plan_text(&t, &cut);
+    assert_eq!(cut.len(), 4, "{text}");
+    assert!(!text.contains("d24"), "{text}");
+    assert!(validate(&a, &d, &p, &text).valid, "{text}");
+}
+
+#[test]
 fn derived_predicates_that_need_their_own_negation_are_rejected_clearly() {
     let d = "(define (domain d) (:requirements :derived-predicates :negative-preconditions)
              (:predicates (p) (q))

@@ -18,6 +18,35 @@ pub fn plan_cost(task: &Task, plan: &[OpId]) -> u64 {
     plan.iter().map(|&o| u64::from(task.ops[o as usize].cost)).sum()
 }
 
+/// Cuts the loops out of a plan: wherever the plan returns to a state it was in, the
+/// steps in between are dropped (the longest loop from each state first).
+pub fn remove_loops(task: &Task, plan: &[OpId]) -> Vec<OpId> {
+    let mut states: Vec<Vec<u64>> = vec![initial_state(task)];
+    let mut next = Vec::new();
+    for &op in plan {
+        let Some(last) = states.last() else { break };
+        successor(task, &task.ops[op as usize], last, &mut next);
+        states.push(next.clone());
+    }
+    // For each state, the last step after which the plan is in it.
+    let mut last_at: rustc_hash::FxHashMap<&[u64], usize> = rustc_hash::FxHashMap::default();
+    for (i, s) in states.iter().enumerate() {
+        last_at.insert(s.as_slice(), i);
+    }
+    let mut out = Vec::with_capacity(plan.len());
+    let mut i = 0;
+    while i < plan.len() {
+        let j = last_at.get(states[i].as_slice()).copied().unwrap_or(i);
+        if j > i {
+            i = j; // Skip the loop: the plan is in state i again after step j.
+            continue;
+        }
+        out.push(plan[i]);
+        i += 1;
+    }
+    out
+}
+
 /// Removes redundant steps: for each step in turn, tries the plan without it and without the
 /// later steps that become inapplicable; keeps the shortening if the goal is still reached.
 pub fn eliminate_redundant(task: &Task, plan: &[OpId]) -> Vec<OpId> {

@@ -132,7 +132,8 @@ pub enum Mode {
     /// Find a plan fast (lazy greedy best-first search, FF, preferred operators), then
     /// spend a bounded effort making it shorter (see [`improve`]).
     Satisficing,
-    /// Return the first plan the greedy search finds.
+    /// Return the first plan the greedy search finds (as lama-first), less its loops and the
+    /// steps the goal does not need (greedy action elimination; no further search).
     SatisficingFirst,
     /// Find a cheapest plan (A* with LM-cut).
     Optimal,
@@ -156,14 +157,21 @@ pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control
         Mode::Satisficing | Mode::SatisficingFirst => lazy::lazy_greedy(task, budget, control),
         Mode::Optimal => astar::astar(task, budget, control),
     };
-    if mode == Mode::Satisficing
-        && let Outcome::Plan { ops, .. } = &mut result.outcome
-    {
+    if let Outcome::Plan { ops, .. } = &mut result.outcome {
         let first = std::mem::take(ops);
-        // Effort in proportion to what the first plan took, within fixed bounds.
-        let per_phase =
-            (result.stats.evaluated * 8).clamp(IMPROVE_MIN_EVALUATIONS, IMPROVE_MAX_EVALUATIONS);
-        *ops = improve::improve(task, first, per_phase, budget, control);
+        *ops = match mode {
+            Mode::Satisficing => {
+                // Effort in proportion to what the first plan took, within fixed bounds.
+                let per_phase = (result.stats.evaluated * 8)
+                    .clamp(IMPROVE_MIN_EVALUATIONS, IMPROVE_MAX_EVALUATIONS);
+                improve::improve(task, first, per_phase, budget, control)
+            }
+            // Only the steps the goal does not need dropped: no search.
+            Mode::SatisficingFirst => {
+                improve::eliminate_redundant(task, &improve::remove_loops(task, &first))
+            }
+            Mode::Optimal => first,
+        };
     }
     if let Outcome::Plan { ops, cost } = &mut result.outcome {
         ops.retain(|&o| !task.ops[o as usize].artificial);
