@@ -167,7 +167,11 @@ pub fn lazy_search(
                 let limit = if over {
                     Some(LimitKind::Nodes)
                 } else {
-                    check_limits(&budget, control, &stats, &registry, &open)
+                    // Per state: parent and g (16 bytes), FF's estimate (8), and with
+                    // landmarks their accepted bits and estimate.
+                    let lm_bytes = lms.as_ref().map_or(0, |l| (l.lm.words() as u64 + 1) * 8);
+                    let per_state = 24 + lm_bytes;
+                    check_limits(&budget, control, &stats, &registry, &open, per_state)
                 };
                 if let Some(limit) = limit {
                     stats.registered = registry.len() as u64;
@@ -248,6 +252,7 @@ pub(crate) fn check_limits<T>(
     stats: &SearchStats,
     registry: &StateRegistry,
     open: &Alternation<T>,
+    bytes_per_state: u64,
 ) -> Option<LimitKind> {
     if let Some(limit) = control.check() {
         return Some(limit);
@@ -255,7 +260,8 @@ pub(crate) fn check_limits<T>(
     if budget.max_expansions.is_some_and(|m| stats.expanded >= m) {
         return Some(LimitKind::Nodes);
     }
-    let bytes = registry.bytes() as u64 + registry.len() as u64 * 24 + open.len() as u64 * 8;
+    let bytes =
+        registry.bytes() as u64 + registry.len() as u64 * bytes_per_state + open.len() as u64 * 8;
     if budget.max_memory_bytes.is_some_and(|m| bytes >= m) {
         return Some(LimitKind::Memory);
     }

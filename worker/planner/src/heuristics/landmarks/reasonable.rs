@@ -26,6 +26,13 @@ pub(crate) fn add_reasonable_orders(
         .iter()
         .map(|s| s.map_or_else(FxHashSet::default, |p| deleted_by_all(task, relaxed, achievers, p)))
         .collect();
+    // For each proposition, the landmarks whose achievers all delete it.
+    let mut deleters: rustc_hash::FxHashMap<u32, Vec<u32>> = rustc_hash::FxHashMap::default();
+    for (a, d) in deleted.iter().enumerate() {
+        for &p in d {
+            deleters.entry(p).or_default().push(a as u32);
+        }
+    }
     // a interferes with b: achieving a makes b false, directly or through a landmark that
     // must hold when a is first achieved.
     let interferes = |a: usize, b: usize, graph: &LandmarkGraph| -> bool {
@@ -46,9 +53,27 @@ pub(crate) fn add_reasonable_orders(
             continue;
         }
         if graph.nodes[b].is_goal {
-            for a in 0..n {
-                if interferes(a, b, graph) {
-                    orders.push((a as u32, b as u32));
+            // The landmarks that interfere with b: those whose achievers all delete it, and
+            // those with such a greedy-necessary parent (found from b's side, not by testing
+            // every landmark).
+            let pb = simple[b].unwrap_or(0);
+            let mut candidates: Vec<u32> = Vec::new();
+            for &x in deleters.get(&pb).map_or(&[][..], Vec::as_slice) {
+                candidates.push(x);
+                if x as usize != b {
+                    candidates.extend(
+                        graph.children[x as usize]
+                            .iter()
+                            .filter(|c| c.1 == Ordering::GreedyNecessary)
+                            .map(|c| c.0),
+                    );
+                }
+            }
+            candidates.sort_unstable();
+            candidates.dedup();
+            for a in candidates {
+                if interferes(a as usize, b, graph) {
+                    orders.push((a, b as u32));
                 }
             }
         } else {
