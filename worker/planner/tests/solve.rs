@@ -229,7 +229,7 @@ fn stubborn_sets_keep_an_optimal_successor() {
             sub.init = (0..t.n_facts() as u32).filter(|&f| holds(s, f)).collect();
             optimal_cost(&sub)
         };
-        let succ = planner::search::successors::SuccessorGenerator::new(&t);
+        let mut succ = planner::search::successors::SuccessorGenerator::new(&t);
         let mut stubborn = planner::search::stubborn::StubbornSets::new(&t);
         for s in common::reachable_states(&t, 120) {
             let Some(hs) = h_star(&s) else { continue };

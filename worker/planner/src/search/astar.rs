@@ -32,7 +32,7 @@ pub fn astar_with(
     control: &mut dyn Control,
 ) -> SearchResult {
     let mut stats = SearchStats::default();
-    let succ_gen = SuccessorGenerator::new(task);
+    let mut succ_gen = SuccessorGenerator::new(task);
     let mut stubborn = super::stubborn::StubbornSets::new(task);
     let mut registry = StateRegistry::new(words_for(task.n_facts()));
     let mut parents: Vec<(u32, OpId)> = Vec::new();

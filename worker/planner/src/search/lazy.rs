@@ -94,7 +94,7 @@ pub fn lazy_search(
         stats.landmarks = lm.graph().len() as u64;
         stats.landmark_orderings = lm.graph().n_orderings() as u64;
     }
-    let succ_gen = SuccessorGenerator::new(task);
+    let mut succ_gen = SuccessorGenerator::new(task);
     let mut registry = StateRegistry::new(words_for(task.n_facts()));
     let mut parents: Vec<(u32, OpId)> = Vec::new();
     let mut g: Vec<u64> = Vec::new();

@@ -21,6 +21,10 @@ pub struct SuccessorGenerator {
     nodes: Vec<Node>,
     /// Whether any operator has negative preconditions (else they are not checked).
     negative: bool,
+    /// Scratch of [`SuccessorGenerator::applicable`], kept between calls: the state's true
+    /// facts and the nodes to visit.
+    true_facts: Vec<u32>,
+    stack: Vec<u32>,
 }
 
 impl SuccessorGenerator {
@@ -46,15 +50,16 @@ impl SuccessorGenerator {
             nodes[at].ops.push(i as OpId);
         }
         let negative = task.ops.iter().any(|o| !o.pre_neg.is_empty());
-        SuccessorGenerator { nodes, negative }
+        SuccessorGenerator { nodes, negative, true_facts: Vec::new(), stack: Vec::new() }
     }
 
     /// Appends the operators applicable in `state` to `out`, in ascending order.
-    pub fn applicable(&self, task: &Task, state: &[u64], out: &mut Vec<OpId>) {
+    pub fn applicable(&mut self, task: &Task, state: &[u64], out: &mut Vec<OpId>) {
         out.clear();
+        let SuccessorGenerator { nodes, negative, true_facts, stack } = self;
         // The true facts, ascending: a node with many children looks up these instead of
         // testing each child's fact.
-        let mut true_facts: Vec<u32> = Vec::new();
+        true_facts.clear();
         for (w, &word) in state.iter().enumerate() {
             let mut bits = word;
             while bits != 0 {
@@ -62,10 +67,11 @@ impl SuccessorGenerator {
                 bits &= bits - 1;
             }
         }
-        let mut stack: Vec<u32> = vec![0];
+        stack.clear();
+        stack.push(0);
         while let Some(n) = stack.pop() {
-            let node = &self.nodes[n as usize];
-            if self.negative {
+            let node = &nodes[n as usize];
+            if *negative {
                 out.extend(
                     node.ops.iter().copied().filter(|&o| {
                         task.ops[o as usize].pre_neg.iter().all(|&f| !holds(state, f))
