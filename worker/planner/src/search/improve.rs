@@ -1,7 +1,9 @@
-//! Making a found plan shorter or cheaper: greedy action elimination (drop a step and the
+//! Making a found plan shorter or cheaper: its loops cut, detours through neighbouring
+//! states shortcut ([`super::neighbourhood`]), greedy action elimination (drop a step and the
 //! later steps it enabled, keep the result if it still reaches the goal), then weighted A*
 //! with FF under the best cost so far for w = 5, 3, 2, 1 (as LAMA iterates), each with a
-//! fixed expansion budget so the result stays deterministic.
+//! fixed expansion budget so the result stays deterministic, and the best plan of those
+//! shortcut and eliminated again.
 
 use super::lazy::{LazyConfig, lazy_search};
 use super::state::{applicable, initial_state, is_goal, successor};
@@ -88,7 +90,15 @@ pub fn improve(
     budget: Budget,
     control: &mut dyn Control,
 ) -> Vec<OpId> {
-    let mut best = eliminate_redundant(task, &plan);
+    let around = |plan: &[OpId], control: &mut dyn Control| {
+        let budget = super::neighbourhood::generated_budget(plan.len());
+        eliminate_redundant(
+            task,
+            &super::neighbourhood::neighbourhood_search(task, plan, budget, control),
+        )
+    };
+    let mut best = around(&remove_loops(task, &plan), control);
+    let first_improved = best.clone();
     let mut best_cost = plan_cost(task, &best);
     // A plan as cheap as an admissible estimate of the initial state is optimal already.
     let lower_bound =
@@ -119,6 +129,9 @@ pub fn improve(
             Outcome::Limit(super::LimitKind::Nodes) => {}
             Outcome::Limit(_) | Outcome::Trivial => break,
         }
+    }
+    if best != first_improved {
+        best = around(&best, control);
     }
     best
 }

@@ -4,6 +4,7 @@
 pub mod astar;
 pub mod improve;
 pub mod lazy;
+pub mod neighbourhood;
 pub mod open_list;
 pub mod state;
 pub mod stubborn;
@@ -132,8 +133,10 @@ pub enum Mode {
     /// Find a plan fast (lazy greedy best-first search, FF, preferred operators), then
     /// spend a bounded effort making it shorter (see [`improve`]).
     Satisficing,
-    /// Return the first plan the greedy search finds (as lama-first), less its loops and the
-    /// steps the goal does not need (greedy action elimination; no further search).
+    /// Return the first plan the greedy search finds (as lama-first), less its loops, its
+    /// detours through states next to it ([`neighbourhood`], a bounded breadth-first look
+    /// around the plan) and the steps the goal does not need (greedy action elimination);
+    /// no further heuristic search.
     SatisficingFirst,
     /// Find a cheapest plan (A* with LM-cut).
     Optimal,
@@ -166,9 +169,16 @@ pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control
                     .clamp(IMPROVE_MIN_EVALUATIONS, IMPROVE_MAX_EVALUATIONS);
                 improve::improve(task, first, per_phase, budget, control)
             }
-            // Only the steps the goal does not need dropped: no search.
+            // Loops, detours and the steps the goal does not need dropped: no heuristic search.
             Mode::SatisficingFirst => {
-                improve::eliminate_redundant(task, &improve::remove_loops(task, &first))
+                let plan = improve::remove_loops(task, &first);
+                let plan = neighbourhood::neighbourhood_search(
+                    task,
+                    &plan,
+                    neighbourhood::generated_budget(plan.len()),
+                    control,
+                );
+                improve::eliminate_redundant(task, &plan)
             }
             Mode::Optimal => first,
         };
