@@ -35,7 +35,7 @@ pub struct BenchArgs {
     #[arg(long)]
     optimal: bool,
     /// Satisficing: pddl-art returns its first plan (`plan --first`), as lama-first does,
-    /// instead of spending effort making it shorter.
+    /// less its loops, detours and redundant steps, without searching further.
     #[arg(long, conflicts_with = "optimal")]
     first: bool,
     /// Per-run time limit in seconds.

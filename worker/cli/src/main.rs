@@ -69,8 +69,8 @@ enum Command {
         /// Find a cheapest plan (A* with LM-cut) instead of any plan, fast.
         #[arg(long)]
         optimal: bool,
-        /// Return the first plan found, without spending effort making it shorter (as
-        /// Fast Downward's lama-first).
+        /// Return the first plan found (as Fast Downward's lama-first), less its loops,
+        /// detours and redundant steps, without searching further.
         #[arg(long, conflicts_with = "optimal")]
         first: bool,
         /// Stop after this many seconds (exit code 30).

@@ -6,6 +6,7 @@
 //! shortcut and eliminated again.
 
 use super::lazy::{LazyConfig, lazy_search};
+use super::neighbourhood::{Effort, neighbourhood_search};
 use super::state::{applicable, initial_state, is_goal, successor};
 use super::{Budget, Control, Outcome};
 use crate::heuristics::ff::FfHeuristic;
@@ -91,11 +92,8 @@ pub fn improve(
     control: &mut dyn Control,
 ) -> Vec<OpId> {
     let around = |plan: &[OpId], control: &mut dyn Control| {
-        let budget = super::neighbourhood::generated_budget(plan.len());
-        eliminate_redundant(
-            task,
-            &super::neighbourhood::neighbourhood_search(task, plan, budget, control),
-        )
+        let effort = Effort::for_plan(plan.len(), &budget);
+        eliminate_redundant(task, &neighbourhood_search(task, plan, effort, control))
     };
     let mut best = around(&remove_loops(task, &plan), control);
     let first_improved = best.clone();

@@ -172,12 +172,8 @@ pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control
             // Loops, detours and the steps the goal does not need dropped: no heuristic search.
             Mode::SatisficingFirst => {
                 let plan = improve::remove_loops(task, &first);
-                let plan = neighbourhood::neighbourhood_search(
-                    task,
-                    &plan,
-                    neighbourhood::generated_budget(plan.len()),
-                    control,
-                );
+                let effort = neighbourhood::Effort::for_plan(plan.len(), &budget);
+                let plan = neighbourhood::neighbourhood_search(task, &plan, effort, control);
                 improve::eliminate_redundant(task, &plan)
             }
             Mode::Optimal => first,

@@ -11,20 +11,34 @@ use std::collections::BinaryHeap;
 
 use super::state::{StateId, StateRegistry, initial_state, is_goal, successor, words_for};
 use super::successors::SuccessorGenerator;
-use super::{CHECK_EVERY, Control};
+use super::{Budget, CHECK_EVERY, Control};
 use crate::task::{OpId, Task};
 
 /// The most rounds (graphs built around successive plans).
 const MAX_ROUNDS: usize = 4;
 
-/// The most memory one graph takes (states and edges), whatever the generation budget.
+/// The most memory one graph takes (states and edges), whatever the budget.
 const MAX_GRAPH_BYTES: usize = 64 << 20;
 
-/// The successors generated for a plan of `steps` steps, in all rounds: enough to look two
-/// or three steps around a long plan in a narrow task, bounded for wide ones (about a tenth
-/// of a second of work at most on the wide benchmark set).
-pub fn generated_budget(steps: usize) -> u64 {
-    (steps as u64 * 200).clamp(20_000, 400_000)
+/// How much a neighbourhood search may do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Effort {
+    /// Successor states generated, in all rounds.
+    pub generated: u64,
+    /// Bytes one graph may take (states and edges).
+    pub bytes: usize,
+}
+
+impl Effort {
+    /// For a plan of `steps` steps, within the caller's memory budget: enough to look two or
+    /// three steps around a long plan in a narrow task, bounded for wide ones (at most about
+    /// half a second of work on the wide benchmark set).
+    pub fn for_plan(steps: usize, budget: &Budget) -> Effort {
+        let bytes = budget.max_memory_bytes.map_or(MAX_GRAPH_BYTES, |b| {
+            usize::try_from(b).unwrap_or(usize::MAX).min(MAX_GRAPH_BYTES)
+        });
+        Effort { generated: (steps as u64 * 200).clamp(20_000, 400_000), bytes }
+    }
 }
 
 /// What a plan costs, then how many real (not artificial) steps it has: the order plans
@@ -43,13 +57,13 @@ fn plan_value(task: &Task, plan: &[OpId]) -> Value {
     })
 }
 
-/// Improves `plan` (valid for `task`) by plan-neighbourhood graph search, generating at most
-/// `max_generated` successor states in all. Returns a plan no worse in cost, then length;
-/// `plan` unchanged when it is not valid or the control stops the search.
+/// Improves `plan` (valid for `task`) by plan-neighbourhood graph search within `effort`.
+/// Returns a plan no worse in cost, then length; `plan` unchanged when it is not valid or
+/// the control stops the search.
 pub fn neighbourhood_search(
     task: &Task,
     plan: &[OpId],
-    max_generated: u64,
+    effort: Effort,
     control: &mut dyn Control,
 ) -> Vec<OpId> {
     let mut best = plan.to_vec();
@@ -57,8 +71,8 @@ pub fn neighbourhood_search(
     let mut generated = 0u64;
     let mut generator = SuccessorGenerator::new(task);
     for _ in 0..MAX_ROUNDS {
-        let left = max_generated.saturating_sub(generated);
-        if left == 0 {
+        let left = Effort { generated: effort.generated.saturating_sub(generated), ..effort };
+        if left.generated == 0 {
             break;
         }
         let Some(graph) = Graph::around(task, &best, &mut generator, left, control) else {
@@ -89,12 +103,12 @@ struct Graph {
 
 impl Graph {
     /// Registers the states `plan` passes through (`None` if it is not applicable), then
-    /// expands states breadth-first from all of them until `max_generated` successors.
+    /// expands states breadth-first from all of them within `effort`.
     fn around(
         task: &Task,
         plan: &[OpId],
         generator: &mut SuccessorGenerator,
-        max_generated: u64,
+        effort: Effort,
         control: &mut dyn Control,
     ) -> Option<Graph> {
         let mut states = StateRegistry::new(words_for(task.n_facts()));
@@ -128,8 +142,8 @@ impl Graph {
         let mut ops = Vec::new();
         let mut at = 0;
         while at < queue.len()
-            && graph.generated < max_generated
-            && graph.states.bytes() + graph.edges.capacity() * 8 < MAX_GRAPH_BYTES
+            && graph.generated < effort.generated
+            && graph.states.bytes() + graph.edges.capacity() * 8 < effort.bytes
         {
             if (at as u64).is_multiple_of(CHECK_EVERY) && control.check().is_some() {
                 return None;
@@ -248,6 +262,8 @@ mod tests {
         )
     }
 
+    const EFFORT: Effort = Effort { generated: 10_000, bytes: 1 << 20 };
+
     fn op(task: &Task, name: &str) -> OpId {
         (0..task.ops.len() as OpId)
             .find(|&o| task.op_name(o) == name)
@@ -268,7 +284,7 @@ mod tests {
             plan,
             "no step can be dropped alone: action elimination keeps the long way"
         );
-        let better = neighbourhood_search(&t, &plan, 10_000, &mut Unlimited);
+        let better = neighbourhood_search(&t, &plan, EFFORT, &mut Unlimited);
         let names: Vec<String> = better.iter().map(|&o| t.op_name(o)).collect();
         assert_eq!(names, ["(move c0 c5)"]);
         assert!(valid(&t, &better));
@@ -278,16 +294,18 @@ mod tests {
     fn without_budget_or_with_an_invalid_plan_the_plan_is_kept() {
         let t = ring_task();
         let detour = long_way(&t);
-        assert_eq!(neighbourhood_search(&t, &detour, 0, &mut Unlimited), detour);
+        for effort in [Effort { generated: 0, ..EFFORT }, Effort { bytes: 0, ..EFFORT }] {
+            assert_eq!(neighbourhood_search(&t, &detour, effort, &mut Unlimited), detour);
+        }
         // Not applicable from the initial state: left alone.
         let invalid = vec![op(&t, "(move c2 c3)")];
-        assert_eq!(neighbourhood_search(&t, &invalid, 10_000, &mut Unlimited), invalid);
+        assert_eq!(neighbourhood_search(&t, &invalid, EFFORT, &mut Unlimited), invalid);
         // Not reaching the goal: left alone.
         let short = vec![op(&t, "(move c0 c1)")];
-        assert_eq!(neighbourhood_search(&t, &short, 10_000, &mut Unlimited), short);
+        assert_eq!(neighbourhood_search(&t, &short, EFFORT, &mut Unlimited), short);
         // The control stopping the search keeps the plan.
         let mut stop = || Some(crate::search::LimitKind::Cancelled);
-        assert_eq!(neighbourhood_search(&t, &detour, 10_000, &mut stop), detour);
+        assert_eq!(neighbourhood_search(&t, &detour, EFFORT, &mut stop), detour);
         assert!(valid(&t, &detour) && plan_cost(&t, &detour) == 5);
     }
 }
