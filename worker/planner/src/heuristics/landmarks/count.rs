@@ -106,3 +106,75 @@ fn test(bits: &[u64], i: usize) -> bool {
 fn set(bits: &mut [u64], i: usize) {
     bits[i >> 6] |= 1 << (i & 63);
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::state::initial_state;
+
+    /// One ball, two rooms: carry it from A to B.
+    fn ball_task() -> Task {
+        let domain = "(define (domain carry) (:requirements :strips)
+          (:predicates (robot ?r) (at ?b ?r) (free) (holding ?b))
+          (:action move :parameters (?from ?to) :precondition (robot ?from)
+            :effect (and (robot ?to) (not (robot ?from))))
+          (:action pick :parameters (?b ?r) :precondition (and (at ?b ?r) (robot ?r) (free))
+            :effect (and (holding ?b) (not (at ?b ?r)) (not (free))))
+          (:action drop :parameters (?b ?r) :precondition (and (holding ?b) (robot ?r))
+            :effect (and (at ?b ?r) (free) (not (holding ?b)))))";
+        let problem = "(define (problem p) (:domain carry) (:objects a b ball)
+          (:init (robot a) (at ball a) (free)) (:goal (at ball b)))";
+        let a = pddl::analyze(pddl::Input { domain, problem: Some(problem), plan: None });
+        assert!(!a.has_errors(), "{:?}", a.diagnostics);
+        let p = a.problem.as_ref().unwrap_or_else(|| panic!("a problem"));
+        crate::ground(&a.domain, p).unwrap_or_else(|e| panic!("{e:?}"))
+    }
+
+    fn name(task: &Task, lm: &super::super::graph::Landmark) -> String {
+        let names: Vec<&str> = lm.props.iter().map(|&p| task.facts[p as usize].as_str()).collect();
+        names.join(" | ")
+    }
+
+    #[test]
+    fn the_landmarks_of_carrying_a_ball_and_their_orders() {
+        let task = ball_task();
+        let lc = LandmarkCount::new(&task);
+        let g = lc.graph();
+        let mut landmarks: Vec<String> = g.nodes.iter().map(|l| name(&task, l)).collect();
+        landmarks.sort();
+        let mut orders: Vec<String> = Vec::new();
+        for (child, parents) in g.parents.iter().enumerate() {
+            for &(parent, how) in parents {
+                orders.push(format!(
+                    "{} {how:?} {}",
+                    name(&task, &g.nodes[parent as usize]),
+                    name(&task, &g.nodes[child])
+                ));
+            }
+        }
+        orders.sort();
+        assert_eq!(
+            landmarks,
+            ["(at ball a)", "(at ball b)", "(free)", "(holding ball)", "(robot a)", "(robot b)"]
+        );
+        assert_eq!(
+            orders,
+            [
+                "(at ball a) GreedyNecessary (holding ball)",
+                "(free) GreedyNecessary (holding ball)",
+                "(holding ball) GreedyNecessary (at ball b)",
+                "(robot a) GreedyNecessary (holding ball)",
+                "(robot b) GreedyNecessary (at ball b)",
+            ]
+        );
+        // Fast Downward also orders (holding ball) reasonably before (robot b): going to b
+        // first means going back to a, which leaves b. It knows from the mutex of (robot a)
+        // and (robot b); without mutex groups the interference is not seen here.
+        // Initially: the three facts that hold are accepted (they have no parents); the
+        // other three are still to come.
+        let state = initial_state(&task);
+        let mut accepted = vec![0; lc.words()];
+        lc.initial(&state, &mut accepted);
+        assert_eq!(lc.value(&accepted, &state), 3);
+    }
+}
