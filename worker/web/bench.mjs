@@ -50,8 +50,8 @@ console.log("|---|---|---|---|---|");
 const ratios = [];
 let same = 0;
 for (const [, df, pf] of instances) {
-  const domain = readFileSync(join(base, df), "utf8");
-  const problem = readFileSync(join(base, pf), "utf8");
+  const domain = readFileSync(resolve(base, df), "utf8");
+  const problem = readFileSync(resolve(base, pf), "utf8");
   const wasmTimes = [];
   const nativeTimes = [];
   let wasmPlan, nativePlan;
@@ -60,7 +60,7 @@ for (const [, df, pf] of instances) {
     const out = JSON.parse(engine.plan(domain, problem, optimal, 0));
     wasmTimes.push((performance.now() - t0) / 1000);
     wasmPlan = JSON.stringify(out.plan);
-    const cli = ["plan", join(base, df), join(base, pf), "--json", ...(optimal ? ["--optimal"] : [])];
+    const cli = ["plan", resolve(base, df), resolve(base, pf), "--json", ...(optimal ? ["--optimal"] : [])];
     let text;
     try {
       text = execFileSync(native, cli, { encoding: "utf8", maxBuffer: 1 << 26 });
