@@ -83,6 +83,18 @@ pub fn eliminate_redundant(task: &Task, plan: &[OpId]) -> Vec<OpId> {
     plan
 }
 
+/// What every satisficing plan gets without further heuristic search: its loops cut, then
+/// [`shortcut`].
+pub fn polish(task: &Task, plan: &[OpId], budget: Budget, control: &mut dyn Control) -> Vec<OpId> {
+    shortcut(task, &remove_loops(task, plan), budget, control)
+}
+
+/// The plan's detours through neighbouring states shortcut, then its redundant steps dropped.
+fn shortcut(task: &Task, plan: &[OpId], budget: Budget, control: &mut dyn Control) -> Vec<OpId> {
+    let effort = Effort::for_plan(plan.len(), &budget);
+    eliminate_redundant(task, &neighbourhood_search(task, plan, effort, control))
+}
+
 /// Improves `plan` with at most `evaluations_per_phase` evaluations per weighted-A* phase.
 pub fn improve(
     task: &Task,
@@ -91,11 +103,7 @@ pub fn improve(
     budget: Budget,
     control: &mut dyn Control,
 ) -> Vec<OpId> {
-    let around = |plan: &[OpId], control: &mut dyn Control| {
-        let effort = Effort::for_plan(plan.len(), &budget);
-        eliminate_redundant(task, &neighbourhood_search(task, plan, effort, control))
-    };
-    let mut best = around(&remove_loops(task, &plan), control);
+    let mut best = polish(task, &plan, budget, control);
     let first_improved = best.clone();
     let mut best_cost = plan_cost(task, &best);
     // A plan as cheap as an admissible estimate of the initial state is optimal already.
@@ -129,7 +137,7 @@ pub fn improve(
         }
     }
     if best != first_improved {
-        best = around(&best, control);
+        best = shortcut(task, &best, budget, control);
     }
     best
 }

@@ -170,12 +170,7 @@ pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control
                 improve::improve(task, first, per_phase, budget, control)
             }
             // Loops, detours and the steps the goal does not need dropped: no heuristic search.
-            Mode::SatisficingFirst => {
-                let plan = improve::remove_loops(task, &first);
-                let effort = neighbourhood::Effort::for_plan(plan.len(), &budget);
-                let plan = neighbourhood::neighbourhood_search(task, &plan, effort, control);
-                improve::eliminate_redundant(task, &plan)
-            }
+            Mode::SatisficingFirst => improve::polish(task, &first, budget, control),
             Mode::Optimal => first,
         };
     }

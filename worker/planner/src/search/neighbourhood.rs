@@ -79,9 +79,9 @@ pub fn neighbourhood_search(
             break;
         };
         generated += graph.generated;
-        match graph.cheapest_plan(task) {
-            Some(found) if plan_value(task, &found) < best_value => {
-                best_value = plan_value(task, &found);
+        match graph.cheapest_plan(task).map(|p| (plan_value(task, &p), p)) {
+            Some((value, found)) if value < best_value => {
+                best_value = value;
                 best = found;
             }
             _ => break,
@@ -93,9 +93,9 @@ pub fn neighbourhood_search(
 /// A plan's neighbourhood: registered states and the edges out of the expanded ones.
 struct Graph {
     states: StateRegistry,
-    /// Per expanded state (ids `0..edges_of.len()` in expansion order are not state ids:
-    /// `expanded[k]` is the state whose edges are `edges[edges_of[k]..edges_of[k + 1]]`).
-    expanded: Vec<StateId>,
+    /// States are expanded in the order they were registered (breadth-first), so the
+    /// expanded ones are ids `0..edges_of.len() - 1`, and state `k`'s edges are
+    /// `edges[edges_of[k]..edges_of[k + 1]]`.
     edges_of: Vec<usize>,
     edges: Vec<(OpId, StateId)>,
     generated: u64,
@@ -112,11 +112,9 @@ impl Graph {
         control: &mut dyn Control,
     ) -> Option<Graph> {
         let mut states = StateRegistry::new(words_for(task.n_facts()));
-        let mut queue: Vec<StateId> = Vec::with_capacity(plan.len() + 1);
         let mut state = initial_state(task);
         let mut next = Vec::with_capacity(state.len());
-        let (id, _) = states.insert(&state);
-        queue.push(id);
+        states.insert(&state);
         for &op in plan {
             let o = &task.ops[op as usize];
             if !super::state::applicable(o, &state) {
@@ -124,45 +122,33 @@ impl Graph {
             }
             successor(task, o, &state, &mut next);
             std::mem::swap(&mut state, &mut next);
-            let (id, new) = states.insert(&state);
-            if new {
-                queue.push(id);
-            }
+            states.insert(&state);
         }
         if !is_goal(task, &state) {
             return None;
         }
-        let mut graph = Graph {
-            states,
-            expanded: Vec::new(),
-            edges_of: vec![0],
-            edges: Vec::new(),
-            generated: 0,
-        };
+        let mut graph = Graph { states, edges_of: vec![0], edges: Vec::new(), generated: 0 };
         let mut ops = Vec::new();
+        // The queue is the registry itself: the plan's states, then each new successor.
         let mut at = 0;
-        while at < queue.len()
+        while at < graph.states.len()
             && graph.generated < effort.generated
             && graph.states.bytes() + graph.edges.capacity() * 8 < effort.bytes
         {
             if (at as u64).is_multiple_of(CHECK_EVERY) && control.check().is_some() {
                 return None;
             }
-            let id = queue[at];
+            let id = at as StateId;
             at += 1;
             state.clear();
             state.extend_from_slice(graph.states.get(id));
             generator.applicable(task, &state, &mut ops);
             for &op in &ops {
                 successor(task, &task.ops[op as usize], &state, &mut next);
-                let (to, new) = graph.states.insert(&next);
-                if new {
-                    queue.push(to);
-                }
+                let (to, _) = graph.states.insert(&next);
                 graph.edges.push((op, to));
             }
             graph.generated += ops.len() as u64;
-            graph.expanded.push(id);
             graph.edges_of.push(graph.edges.len());
         }
         Some(graph)
@@ -171,11 +157,6 @@ impl Graph {
     /// Dijkstra from the initial state (id 0) to the cheapest goal state in the graph.
     fn cheapest_plan(&self, task: &Task) -> Option<Vec<OpId>> {
         let n = self.states.len();
-        // Where each expanded state's edges are.
-        let mut row = vec![usize::MAX; n];
-        for (k, &id) in self.expanded.iter().enumerate() {
-            row[id as usize] = k;
-        }
         let mut value: Vec<Option<Value>> = vec![None; n];
         let mut parent: Vec<(StateId, OpId)> = vec![(StateId::MAX, 0); n];
         let mut heap = BinaryHeap::new();
@@ -196,9 +177,9 @@ impl Graph {
                 ops.reverse();
                 return Some(ops);
             }
-            let k = row[id as usize];
-            if k == usize::MAX {
-                continue;
+            let k = id as usize;
+            if k + 1 >= self.edges_of.len() {
+                continue; // Not expanded: a leaf of the graph.
             }
             for &(op, to) in &self.edges[self.edges_of[k]..self.edges_of[k + 1]] {
                 let (dc, dn) = step_value(task, op);
