@@ -73,7 +73,7 @@ pub struct Keyframe {
 }
 
 fn dist(a: [f64; 3], b: [f64; 3]) -> f64 {
-    libm::sqrt((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2))
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
 
 /// The keyframes of a trajectory, in sample order, for the objects `objects`.

@@ -37,7 +37,7 @@ pub fn scene_as_demonstrated(scene: &SceneSpec, demo: &crate::Demo) -> SceneSpec
         let filed = sim::geometry::ToPose::to_pose(&o.pose);
         let t = filed.translation.to_array();
         let d: [f32; 3] = std::array::from_fn(|k| pose.translation_m[k] - t[k]);
-        let moved = libm::sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        let moved = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         let q = filed.rotation;
         let r = pose.rotation_xyzw;
         let dot = (q.x * r[0] + q.y * r[1] + q.z * r[2] + q.w * r[3]).abs().min(1.0);

@@ -1,5 +1,7 @@
 //! Small f64 vector and quaternion helpers for the predicates' geometry (libm for the
-//! transcendental functions, so results are the same natively and in wasm).
+//! transcendental functions, so results are the same natively and in wasm; square roots
+//! are `f64::sqrt`, correctly rounded by IEEE 754 on every target, and in wasm one
+//! instruction where libm's is a software loop).
 
 /// A point or direction, metres.
 pub(crate) type V3 = [f64; 3];
@@ -33,7 +35,7 @@ pub(crate) fn cross(a: V3, b: V3) -> V3 {
 
 /// The Euclidean length.
 pub(crate) fn norm(a: V3) -> f64 {
-    libm::sqrt(dot(a, a))
+    dot(a, a).sqrt()
 }
 
 /// The distance between two points.
@@ -49,7 +51,7 @@ pub(crate) fn unit(a: V3) -> V3 {
 
 /// `q` scaled to unit length (a degenerate quaternion becomes the identity).
 pub(crate) fn unit_quat(q: Quat) -> Quat {
-    let n = libm::sqrt(q.iter().map(|x| x * x).sum::<f64>());
+    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
     if n > 0.0 && n.is_finite() { q.map(|x| x / n) } else { [0.0, 0.0, 0.0, 1.0] }
 }
 

@@ -350,7 +350,7 @@ impl<'a> Observer<'a> {
         for &(a, pa) in objects.iter().filter(|(i, _)| Some(*i) != held) {
             for &(b, pb) in objects.iter().filter(|(i, _)| Some(*i) != held && *i != a) {
                 let d = sub(pa, pb);
-                let horizontal = libm::sqrt(d[0] * d[0] + d[1] * d[1]);
+                let horizontal = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 if horizontal <= STACK_LATERAL_M
                     && (STACK_HEIGHT_M[0]..=STACK_HEIGHT_M[1]).contains(&d[2])
                 {

@@ -152,7 +152,7 @@ fn pose_record(p: &Pose7, noise: [f32; 3]) -> PoseRecord {
 }
 
 fn unit(q: [f64; 4]) -> [f64; 4] {
-    let n = libm::sqrt(q.iter().map(|x| x * x).sum::<f64>());
+    let n = q.iter().map(|x| x * x).sum::<f64>().sqrt();
     if n > 0.0 { q.map(|x| x / n) } else { [0.0, 0.0, 0.0, 1.0] }
 }
 
@@ -185,7 +185,7 @@ pub fn camera_info(c: &CameraSpec) -> CameraInfo {
         [f64::from(a[0] - b[0]), f64::from(a[1] - b[1]), f64::from(a[2] - b[2])]
     };
     let norm = |v: [f64; 3]| {
-        let n = libm::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         if n > 0.0 { v.map(|x| x / n) } else { v }
     };
     let cross = |a: [f64; 3], b: [f64; 3]| {
@@ -210,16 +210,16 @@ pub fn quaternion_from_columns(x: [f64; 3], y: [f64; 3], z: [f64; 3]) -> [f64; 4
     let (m00, m11, m22) = (x[0], y[1], z[2]);
     let trace = m00 + m11 + m22;
     let q = if trace > 0.0 {
-        let s = 2.0 * libm::sqrt(trace + 1.0);
+        let s = 2.0 * (trace + 1.0).sqrt();
         [(y[2] - z[1]) / s, (z[0] - x[2]) / s, (x[1] - y[0]) / s, 0.25 * s]
     } else if m00 > m11 && m00 > m22 {
-        let s = 2.0 * libm::sqrt(1.0 + m00 - m11 - m22);
+        let s = 2.0 * (1.0 + m00 - m11 - m22).sqrt();
         [0.25 * s, (y[0] + x[1]) / s, (z[0] + x[2]) / s, (y[2] - z[1]) / s]
     } else if m11 > m22 {
-        let s = 2.0 * libm::sqrt(1.0 + m11 - m00 - m22);
+        let s = 2.0 * (1.0 + m11 - m00 - m22).sqrt();
         [(y[0] + x[1]) / s, 0.25 * s, (z[1] + y[2]) / s, (z[0] - x[2]) / s]
     } else {
-        let s = 2.0 * libm::sqrt(1.0 + m22 - m00 - m11);
+        let s = 2.0 * (1.0 + m22 - m00 - m11).sqrt();
         [(z[0] + x[2]) / s, (z[1] + y[2]) / s, 0.25 * s, (x[1] - y[0]) / s]
     };
     unit(q)

@@ -81,7 +81,7 @@ pub fn rotated_half_extents(shape: &Shape, rotation: Rotation) -> Vector {
         Shape::Sphere { radius_m } => Vector::splat(radius_m),
         Shape::Cylinder { radius_m, half_height_m } => {
             let a = cols[2];
-            let side = |c: f32| radius_m * libm::sqrtf((1.0 - c * c).max(0.0));
+            let side = |c: f32| radius_m * (1.0 - c * c).max(0.0).sqrt();
             a.abs() * half_height_m + Vector::new(side(a.x), side(a.y), side(a.z))
         }
         Shape::Capsule { radius_m, half_height_m } => {

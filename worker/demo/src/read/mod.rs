@@ -156,7 +156,7 @@ impl Check<'_> {
         let xyz = self.numbers(pose.xyz_m, &format!("{path}.xyz_m"));
         let q = self.numbers(pose.xyzw, &format!("{path}.xyzw"));
         if let Some(q) = q {
-            let norm = libm::sqrt(q.iter().map(|x| x * x).sum::<f64>());
+            let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
             if (norm - 1.0).abs() > UNIT_TOLERANCE {
                 self.bad(
                     &format!("{path}.xyzw"),

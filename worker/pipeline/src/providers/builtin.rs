@@ -233,7 +233,7 @@ impl BuiltinProvider {
     ) -> Result<std::sync::Arc<Vec<induce::State>>, ProviderError> {
         // Executions come and go within a run (each correction executes anew, possibly into
         // the memory of the last one), so they are always compared by digest.
-        let key = Key { identity: (0, 0, 0), digest: sim::digest(&run.samples) };
+        let key = Key { identity: (0, 0, 0), digest: execution_key(&run.samples) };
         if let Ok(c) = self.cache.lock()
             && let Some((k, s)) = &c.execution
             && *k == key
@@ -334,6 +334,29 @@ fn demo_identity(demo: &Demo) -> Identity {
     }
     (demo.trajectory.as_ptr() as usize, demo.trajectory.len(), h.finish())
 }
+
+/// A digest of an execution's samples (the numbers `sim::digest` covers), to key cached
+/// states: asked for on every question about an execution, so a word at a time (FxHash's
+/// rotate, xor and multiply) where `sim::digest`, the recordings' reference, goes a byte at
+/// a time (a quarter of the work).
+fn execution_key(samples: &[sim::Sample]) -> u64 {
+    let mut h = samples.len() as u64;
+    let mut eat = |bits: u32| h = (h.rotate_left(5) ^ u64::from(bits)).wrapping_mul(FX);
+    for s in samples {
+        eat(s.t_s.to_bits());
+        s.tcp.iter().for_each(|x| eat(x.to_bits()));
+        eat(s.gripper.to_bits());
+        s.objects.iter().flatten().for_each(|x| eat(x.to_bits()));
+        s.doors.iter().for_each(|x| eat(x.to_bits()));
+        eat(s.held.map_or(u32::MAX, u32::from));
+        eat(s.engine_oil_l.to_bits());
+        eat(s.spilled_oil_l.to_bits());
+    }
+    h
+}
+
+/// FxHash's multiplier.
+const FX: u64 = 0x517c_c1b7_2722_0a95;
 
 /// A digest of a demo's trajectory (times, poses, gripper), to key cached states.
 fn trajectory_key(demo: &Demo) -> u64 {
