@@ -4,6 +4,9 @@
 # wasm-bindgen (--target web), optionally shrunk by npm binaryen's wasm-opt, content-hashed
 # (except index.html and worker.js, which the proxy serves no-cache), and precompressed.
 # Serve it with: target/release/pddl-art-proxy --app-dir dist
+#
+# PDDL_ART_PROFILING=1 keeps the wasm's function names (and skips wasm-opt), so that a
+# profile of the page or the worker (Chromium's DevTools) names Rust functions.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -46,13 +49,20 @@ cargo build --profile "$profile" --target "$target" -p app -p pddl-art-web
 stage="$root/dist.new"
 rm -rf "$stage"
 mkdir -p "$stage"
-wasm-bindgen --target web --no-typescript --out-dir "$stage" --out-name app "$out/app.wasm"
-wasm-bindgen --target web --no-typescript --out-dir "$stage" --out-name pddl_art_web \
+bindgen=(wasm-bindgen --target web --no-typescript)
+profiling="${PDDL_ART_PROFILING:-}"
+if [[ -n "$profiling" ]]; then
+  bindgen+=(--keep-debug)
+fi
+"${bindgen[@]}" --out-dir "$stage" --out-name app "$out/app.wasm"
+"${bindgen[@]}" --out-dir "$stage" --out-name pddl_art_web \
   "$out/pddl_art_web.wasm"
 
 # wasm-opt from npm binaryen only (Debian's binaryen 108 corrupts the output).
 wasm_opt="$root/node_modules/.bin/wasm-opt"
-if [[ -x "$wasm_opt" ]]; then
+if [[ -n "$profiling" ]]; then
+  echo "PDDL_ART_PROFILING: function names kept, no wasm-opt (not for serving)" >&2
+elif [[ -x "$wasm_opt" ]]; then
   # Page and worker at once (each wasm-opt is one thread): about half the wall time.
   opts=()
   for wasm in "$stage/app_bg.wasm" "$stage/pddl_art_web_bg.wasm"; do
