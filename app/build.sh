@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the browser app into dist/: the page (app) and the engine's worker (pddl-art-web),
 # both wasm32 in the `wasm-release` profile with the same PDDL_ART_BUILD_ID, bound by
-# wasm-bindgen (--target web), optionally shrunk by npm binaryen's wasm-opt, content-hashed
-# (except index.html and worker.js, which the proxy serves no-cache), and precompressed.
+# wasm-bindgen (--target web), shrunk by npm binaryen's wasm-opt (installed when npm is
+# there), content-hashed (except index.html and worker.js, which the proxy serves no-cache),
+# and precompressed.
 # Serve it with: target/release/pddl-art-proxy --app-dir dist
 #
 # PDDL_ART_PROFILING=1 keeps the wasm's function names (and skips wasm-opt), so that a
@@ -26,6 +27,13 @@ have_bindgen="$(wasm-bindgen --version 2>/dev/null | awk '{ print $2 }' || true)
 if [[ "$have_bindgen" != "$want_bindgen" ]]; then
   echo "installing wasm-bindgen-cli $want_bindgen (found: ${have_bindgen:-none}; a few minutes)" >&2
   cargo install wasm-bindgen-cli --version "=$want_bindgen"
+fi
+# wasm-opt from npm binaryen only (Debian's binaryen 108 corrupts the output); without npm
+# the app is built without it (and app/sizes.sh will say the worker is over its budget).
+wasm_opt="$root/node_modules/.bin/wasm-opt"
+if [[ ! -x "$wasm_opt" && -z "${PDDL_ART_PROFILING:-}" ]] && command -v npm >/dev/null; then
+  echo "installing wasm-opt (npm binaryen@132)" >&2
+  npm install --no-save --no-package-lock --no-audit --no-fund --prefix "$root" binaryen@132 >&2
 fi
 
 # --- build id: changes with the sources (commit, tracked changes, untracked files) -------
@@ -58,8 +66,6 @@ fi
 "${bindgen[@]}" --out-dir "$stage" --out-name pddl_art_web \
   "$out/pddl_art_web.wasm"
 
-# wasm-opt from npm binaryen only (Debian's binaryen 108 corrupts the output).
-wasm_opt="$root/node_modules/.bin/wasm-opt"
 if [[ -n "$profiling" ]]; then
   echo "PDDL_ART_PROFILING: function names kept, no wasm-opt (not for serving)" >&2
 elif [[ -x "$wasm_opt" ]]; then

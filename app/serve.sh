@@ -10,13 +10,6 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 export CARGO_BUILD_JOBS="${CARGO_BUILD_JOBS:-2}"
 
-# wasm-opt from npm binaryen (Debian's binaryen corrupts the output); without npm the app
-# is built without it.
-if [[ ! -x node_modules/.bin/wasm-opt ]] && command -v npm >/dev/null; then
-  echo "installing wasm-opt (npm binaryen@132)" >&2
-  npm install --no-save --no-package-lock --no-audit --no-fund --prefix "$root" binaryen@132 >&2
-fi
-
 app/build.sh
 cargo build --release -p pddl-art-proxy
 exec target/release/pddl-art-proxy --app-dir dist --listen "${PDDL_ART_LISTEN:-127.0.0.1:8080}"

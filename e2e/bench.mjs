@@ -3,9 +3,9 @@
 //
 //   node e2e/bench.mjs            (or e2e/run.sh's build first, then this)
 //
-// Sizes are dist/'s gzip files; times come from the page's performance marks
+// Sizes are app/sizes.sh's (dist/'s gzip files); times come from the page's performance marks
 // (pddl-art:controls-ready, :worker-ready, :run-start, :run-finished) and paint entries.
-import { readdir, stat } from 'node:fs/promises';
+import { spawnSync } from 'node:child_process';
 import path from 'node:path';
 import { cleanup, launch, openApp, root, scratch, startProxy } from './harness.mjs';
 
@@ -13,21 +13,15 @@ const dist = process.env.PDDL_ART_DIST ?? path.join(root, 'dist');
 const rows = [];
 const row = (what, value, budget, ok) => rows.push({ what, value, budget, ok: ok ? 'yes' : 'NO' });
 
-const files = await readdir(dist);
-const gz = async (match) => {
-  let total = 0;
-  for (const f of files.filter((f) => f.endsWith('.gz') && match(f.slice(0, -3)))) {
-    total += (await stat(path.join(dist, f))).size;
-  }
-  return total;
-};
-const kb = (b) => `${(b / 1024).toFixed(0)} kB`;
-const page = await gz((f) => f.startsWith('app_bg') && f.endsWith('.wasm'));
-const worker = await gz((f) => f.startsWith('pddl_art_web_bg') && f.endsWith('.wasm'));
-const text = await gz((f) => /\.(js|css|html)$/.test(f));
-row('page wasm (gzip)', kb(page), '<= 1536 kB', page <= 1.5 * 1024 * 1024);
-row('worker wasm (gzip)', kb(worker), '<= 1536 kB', worker <= 1.5 * 1024 * 1024);
-row('JS + CSS + HTML (gzip)', kb(text), '<= 120 kB', text <= 120 * 1024);
+// The size budgets are app/sizes.sh's (CI's check): its table's rows, in this one.
+const sizes = spawnSync(path.join(root, 'app/sizes.sh'), [dist], { encoding: 'utf8' });
+if (sizes.status !== 0 && sizes.status !== 1) {
+  throw new Error(`app/sizes.sh failed (${sizes.status}): ${sizes.stderr}`);
+}
+for (const line of sizes.stdout.split('\n').slice(2).filter((l) => l.startsWith('|'))) {
+  const [what, value, budget, met] = line.split('|').slice(1, 5).map((c) => c.trim().replace(/\s+/g, ' '));
+  row(`${what} (gzip)`, value, budget, met === 'yes');
+}
 
 const dir = await scratch('pddl-art-bench-');
 const { child, url } = await startProxy(dir);

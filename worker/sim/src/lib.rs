@@ -24,6 +24,6 @@ pub use execute::{
 /// The rigid-motion types (rapier's glam math) the simulator's API uses.
 pub use rapier3d::math;
 pub use refine::{Refusal, Step};
-pub use sample::{Sample, digest};
+pub use sample::{Sample, digest, each_number_bits};
 pub use scenario::{Scenario, builtin_scenario, builtin_scenarios, extra_scenarios};
 pub use world::World;

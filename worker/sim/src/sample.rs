@@ -55,21 +55,26 @@ pub struct Sample {
     pub spilled_oil_l: f32,
 }
 
-/// A 64-bit FNV-1a digest of every number of every sample (bit patterns), in order.
+/// A 64-bit FNV-1a digest of every number of every sample (bit patterns), in order: the
+/// recordings' reference (goldens hold it).
 pub fn digest(samples: &[Sample]) -> u64 {
     let mut h = scene::Fnv1a64::new();
-    let mut eat = |bits: u32| h.write_u32(bits);
+    each_number_bits(samples, |bits| h.write_u32(bits));
+    h.finish()
+}
+
+/// The bit patterns of the numbers [`digest`] covers, in its order: time, tool pose, gripper,
+/// object poses, door angles, the object held, engine oil and spilled oil, sample by sample.
+/// For a caller's own digest of the same numbers.
+pub fn each_number_bits(samples: &[Sample], mut eat: impl FnMut(u32)) {
     for s in samples {
         eat(s.t_s.to_bits());
         s.tcp.iter().for_each(|x| eat(x.to_bits()));
         eat(s.gripper.to_bits());
-        for o in &s.objects {
-            o.iter().for_each(|x| eat(x.to_bits()));
-        }
+        s.objects.iter().flatten().for_each(|x| eat(x.to_bits()));
         s.doors.iter().for_each(|x| eat(x.to_bits()));
         eat(s.held.map_or(u32::MAX, u32::from));
         eat(s.engine_oil_l.to_bits());
         eat(s.spilled_oil_l.to_bits());
     }
-    h.finish()
 }

@@ -341,17 +341,9 @@ fn demo_identity(demo: &Demo) -> Identity {
 /// a time (a quarter of the work).
 fn execution_key(samples: &[sim::Sample]) -> u64 {
     let mut h = samples.len() as u64;
-    let mut eat = |bits: u32| h = (h.rotate_left(5) ^ u64::from(bits)).wrapping_mul(FX);
-    for s in samples {
-        eat(s.t_s.to_bits());
-        s.tcp.iter().for_each(|x| eat(x.to_bits()));
-        eat(s.gripper.to_bits());
-        s.objects.iter().flatten().for_each(|x| eat(x.to_bits()));
-        s.doors.iter().for_each(|x| eat(x.to_bits()));
-        eat(s.held.map_or(u32::MAX, u32::from));
-        eat(s.engine_oil_l.to_bits());
-        eat(s.spilled_oil_l.to_bits());
-    }
+    sim::each_number_bits(samples, |bits| {
+        h = (h.rotate_left(5) ^ u64::from(bits)).wrapping_mul(FX);
+    });
     h
 }
 
