@@ -12,5 +12,6 @@ pub use ground::{GroundError, ground, ground_with};
 pub use resolve::{ResolveError, resolve_plan};
 pub use task::Task;
 pub mod heuristics;
+pub mod mutex;
 pub mod search;
 pub mod validate;
