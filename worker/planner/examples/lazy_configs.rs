@@ -26,6 +26,18 @@ fn main() {
     let max_evaluations = args.get(3).and_then(|s| s.parse().ok()).or(Some(2_000_000));
     let config = LazyConfig { weight: None, bound: None, max_evaluations };
     let start = Instant::now();
+    let mutexes = planner::mutex::MutexGroups::find(&task);
+    let vars = mutexes.variables();
+    println!(
+        "mutex groups: {} (largest {}), {} variables over {} of {} facts, {:.3} s",
+        mutexes.groups.len(),
+        mutexes.groups.iter().map(Vec::len).max().unwrap_or(0),
+        vars.len(),
+        vars.iter().map(Vec::len).sum::<usize>(),
+        task.n_facts(),
+        start.elapsed().as_secs_f64()
+    );
+    let start = Instant::now();
     let lm = LandmarkCount::new(&task);
     println!(
         "landmarks: {} ({} disjunctive), {} orderings, {:.3} s",
@@ -34,6 +46,17 @@ fn main() {
         lm.graph().n_orderings(),
         start.elapsed().as_secs_f64()
     );
+    if std::env::var_os("LANDMARKS").is_some() {
+        // One line per landmark, its facts ("not" for a negated one).
+        for l in &lm.graph().nodes {
+            let names: Vec<String> = l
+                .props
+                .iter()
+                .map(|&p| task.facts.get(p as usize).cloned().unwrap_or_else(|| format!("not-{p}")))
+                .collect();
+            eprintln!("landmark {}", names.join(" | "));
+        }
+    }
     for (name, with_lm) in [("ff", false), ("ff+landmarks", true)] {
         let start = Instant::now();
         let mut ff = FfHeuristic::new(&task, CostModel::Unit);

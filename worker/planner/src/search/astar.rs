@@ -5,7 +5,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use super::state::{StateRegistry, initial_state, is_goal, successor, words_for};
+use super::state::{StateRegistry, initial_state, is_goal, successor};
 use super::successors::SuccessorGenerator;
 use super::{
     Budget, CHECK_EVERY, Control, LimitKind, Outcome, SearchResult, SearchStats, Unsolvable,
@@ -34,7 +34,8 @@ pub fn astar_with(
     let mut stats = SearchStats::default();
     let mut succ_gen = SuccessorGenerator::new(task);
     let mut stubborn = super::stubborn::StubbornSets::new(task);
-    let mut registry = StateRegistry::new(words_for(task.n_facts()));
+    let mut registry =
+        StateRegistry::packed(task.n_facts(), &crate::mutex::MutexGroups::find(task).variables());
     let mut parents: Vec<(u32, OpId)> = Vec::new();
     let mut g: Vec<u64> = Vec::new();
     let mut hval: Vec<u64> = Vec::new();
@@ -67,8 +68,7 @@ pub fn astar_with(
             continue;
         }
         closed[idu] = true;
-        state.clear();
-        state.extend_from_slice(registry.get(id));
+        registry.state(id, &mut state);
         if is_goal(task, &state) {
             stats.registered = registry.len() as u64;
             let ops = extract_plan(&parents, id);

@@ -3,8 +3,9 @@
 //! their parent's estimate and are evaluated only when taken out; a regular and a
 //! preferred-only list alternate, and the preferred list gets 1000 extra turns whenever the
 //! best estimate improves. With the landmark count beside FF (lama-first), each has its
-//! regular and preferred-only list, four in all, and either's progress boosts both preferred
-//! lists. Greedy (key h) or weighted A* (key g + w·h, reopening states
+//! regular and preferred-only list, four in all, either's progress boosts both preferred
+//! lists, and an operator is preferred when either heuristic prefers it (FF: on its relaxed
+//! plan; the landmark count: it achieves a future landmark). Greedy (key h) or weighted A* (key g + w·h, reopening states
 //! reached more cheaply), with an optional cost bound.
 
 use super::open_list::Alternation;
@@ -39,7 +40,8 @@ pub struct LazyConfig {
 }
 
 /// Lazy greedy best-first search on `task` as lama-first: FF and the landmark count
-/// (unit costs), alternating, with FF's preferred operators.
+/// (unit costs), alternating, with both heuristics' preferred operators, and states
+/// stored packed by the mutex groups' variables.
 pub fn lazy_greedy(task: &Task, budget: Budget, control: &mut dyn Control) -> SearchResult {
     let mut ff = FfHeuristic::new(task, CostModel::Unit);
     let lm = LandmarkCount::new(task);
@@ -47,11 +49,11 @@ pub fn lazy_greedy(task: &Task, budget: Budget, control: &mut dyn Control) -> Se
     lazy_search(task, &mut ff, Some(&lm), config, budget, control)
 }
 
-/// The landmark count's per-state part: accepted landmarks and estimates.
+/// The landmark count's per-state part: landmark status (past and future) and estimates.
 struct LandmarkState<'a> {
     lm: &'a LandmarkCount,
-    /// Accepted landmarks of every registered state, `lm.words()` words each.
-    accepted: Vec<u64>,
+    /// The landmark status of every registered state, `lm.words()` words each.
+    status: Vec<u64>,
     h: Vec<u64>,
     scratch: Vec<u64>,
 }
@@ -59,20 +61,23 @@ struct LandmarkState<'a> {
 impl LandmarkState<'_> {
     fn of(&self, id: u32) -> &[u64] {
         let w = self.lm.words();
-        &self.accepted[id as usize * w..(id as usize + 1) * w]
+        &self.status[id as usize * w..(id as usize + 1) * w]
     }
 
-    /// Registers state `id` (the next id) reached from `parent`, or initial.
-    fn register(&mut self, parent: Option<u32>, state: &[u64]) -> u64 {
+    /// Registers state `id` (the next id) reached from `parent` (in `parent_state`), or
+    /// initial.
+    fn register(&mut self, parent: Option<(u32, &[u64])>, state: &[u64]) -> u64 {
         let w = self.lm.words();
         self.scratch.resize(w, 0);
         let mut scratch = std::mem::take(&mut self.scratch);
         match parent {
-            Some(p) => self.lm.progress(self.of(p), state, &mut scratch),
+            Some((p, parent_state)) => {
+                self.lm.progress(self.of(p), parent_state, state, &mut scratch)
+            }
             None => self.lm.initial(state, &mut scratch),
         }
-        let h = self.lm.value(&scratch, state);
-        self.accepted.extend_from_slice(&scratch);
+        let h = self.lm.value(&scratch);
+        self.status.extend_from_slice(&scratch);
         self.scratch = scratch;
         self.h.push(h);
         h
@@ -95,13 +100,19 @@ pub fn lazy_search(
         stats.landmark_orderings = lm.graph().n_orderings() as u64;
     }
     let mut succ_gen = SuccessorGenerator::new(task);
-    let mut registry = StateRegistry::new(words_for(task.n_facts()));
+    let mut registry = match landmarks {
+        Some(lm) => StateRegistry::packed(task.n_facts(), &lm.mutexes().variables()),
+        None => StateRegistry::new(words_for(task.n_facts())),
+    };
+    // The last state taken from the registry (successors of one parent come in a row).
+    let mut parent_state: Vec<u64> = Vec::new();
+    let mut parent_id = u32::MAX;
     let mut parents: Vec<(u32, OpId)> = Vec::new();
     let mut g: Vec<u64> = Vec::new();
     let mut hval: Vec<u64> = Vec::new();
     let mut lms = landmarks.map(|lm| LandmarkState {
         lm,
-        accepted: Vec::new(),
+        status: Vec::new(),
         h: Vec::new(),
         scratch: Vec::new(),
     });
@@ -136,6 +147,19 @@ pub fn lazy_search(
         // Expand `expand_id` (in `state`, with estimates and preferred operators).
         stats.expanded += 1;
         succ_gen.applicable(task, &state, &mut applicable);
+        if let Some(l) = lms.as_mut() {
+            // The landmark count's preferred operators join FF's (lama-first prefers
+            // the operators either heuristic prefers).
+            let w = l.lm.words();
+            let at = expand_id as usize * w;
+            let status = &l.status[at..at + w];
+            let ff_only = preferred.len();
+            l.lm.preferred(task, &state, status, &applicable, &mut preferred);
+            if preferred.len() > ff_only {
+                preferred.sort_unstable();
+                preferred.dedup();
+            }
+        }
         let gs = g[expand_id as usize];
         let hs = hval[expand_id as usize];
         let hl = lms.as_ref().map_or(0, |l| l.h[expand_id as usize]);
@@ -168,7 +192,7 @@ pub fn lazy_search(
                     Some(LimitKind::Nodes)
                 } else {
                     // Per state: parent and g (16 bytes), FF's estimate (8), and with
-                    // landmarks their accepted bits and estimate.
+                    // landmarks their status bits and estimate.
                     let lm_bytes = lms.as_ref().map_or(0, |l| (l.lm.words() as u64 + 1) * 8);
                     let per_state = 24 + lm_bytes;
                     check_limits(&budget, control, &stats, &registry, &open, per_state)
@@ -186,7 +210,11 @@ pub fn lazy_search(
             if new_g >= bound {
                 continue;
             }
-            successor(task, &task.ops[op as usize], registry.get(parent), &mut next);
+            if parent != parent_id {
+                registry.state(parent, &mut parent_state);
+                parent_id = parent;
+            }
+            successor(task, &task.ops[op as usize], &parent_state, &mut next);
             let (id, new) = registry.insert(&next);
             if !new {
                 let reopen = config.weight.is_some()
@@ -208,7 +236,7 @@ pub fn lazy_search(
             }
             parents.push((parent, op));
             g.push(new_g);
-            let hl = lms.as_mut().map_or(0, |l| l.register(Some(parent), &next));
+            let hl = lms.as_mut().map_or(0, |l| l.register(Some((parent, &parent_state)), &next));
             if is_goal(task, &next) {
                 hval.push(0);
                 stats.registered = registry.len() as u64;

@@ -6,6 +6,7 @@ pub mod improve;
 pub mod lazy;
 pub mod neighbourhood;
 pub mod open_list;
+pub mod packing;
 pub mod state;
 pub mod stubborn;
 pub mod successors;

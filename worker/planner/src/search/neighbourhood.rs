@@ -140,8 +140,7 @@ impl Graph {
             }
             let id = at as StateId;
             at += 1;
-            state.clear();
-            state.extend_from_slice(graph.states.get(id));
+            graph.states.state(id, &mut state);
             generator.applicable(task, &state, &mut ops);
             for &op in &ops {
                 successor(task, &task.ops[op as usize], &state, &mut next);
@@ -162,11 +161,13 @@ impl Graph {
         let mut heap = BinaryHeap::new();
         value[0] = Some((0, 0));
         heap.push(Reverse(((0u64, 0u64), 0 as StateId)));
+        let mut at = Vec::new();
         while let Some(Reverse((v, id))) = heap.pop() {
             if value[id as usize] != Some(v) {
                 continue;
             }
-            if is_goal(task, self.states.get(id)) {
+            self.states.state(id, &mut at);
+            if is_goal(task, &at) {
                 let mut ops = Vec::new();
                 let mut s = id;
                 while s != 0 {

@@ -1,5 +1,6 @@
 //! States as packed bit sets, stored once each in a registry that hands out dense ids.
 
+use super::packing::StatePacker;
 use crate::task::{FactId, Operator, Task};
 
 /// Sets the derived facts of `state` from its basic facts: all false, then the rules
@@ -137,19 +138,42 @@ pub fn apply(op: &Operator, state: &[u64], out: &mut Vec<u64>) {
     }
 }
 
-/// Every state seen, stored once, with dense ids in order of registration.
+/// Every state seen, stored once, with dense ids in order of registration; packed
+/// ([`StatePacker`]) when the registry is made with the task's variables.
 pub struct StateRegistry {
+    /// Words of a stored state.
     words: usize,
+    packer: Option<StatePacker>,
     data: Vec<u64>,
     /// Open-addressing table of `id + 1` (0 is empty).
     table: Vec<u32>,
     len: usize,
+    /// A packed state, between calls.
+    scratch: Vec<u64>,
 }
 
 impl StateRegistry {
-    /// A registry for states of `words` words.
+    /// A registry for states of `words` words, stored as they are.
     pub fn new(words: usize) -> StateRegistry {
-        StateRegistry { words, data: Vec::new(), table: vec![0; 1024], len: 0 }
+        StateRegistry {
+            words,
+            packer: None,
+            data: Vec::new(),
+            table: vec![0; 1024],
+            len: 0,
+            scratch: Vec::new(),
+        }
+    }
+
+    /// A registry for states of `n_facts` facts, stored packed by `variables` (disjoint
+    /// sets of mutex facts) when that saves space.
+    pub fn packed(n_facts: usize, variables: &[Vec<FactId>]) -> StateRegistry {
+        let mut r = StateRegistry::new(words_for(n_facts));
+        if let Some(p) = StatePacker::new(n_facts, variables) {
+            r.words = p.packed_words();
+            r.packer = Some(p);
+        }
+        r
     }
 
     /// Number of registered states.
@@ -167,9 +191,26 @@ impl StateRegistry {
         self.data.capacity() * 8 + self.table.capacity() * 4
     }
 
-    /// The state with id `id`.
+    /// Words each state takes in the registry.
+    pub fn stored_words(&self) -> usize {
+        self.words
+    }
+
+    /// Writes the state with id `id` into `out`.
     #[inline]
-    pub fn get(&self, id: StateId) -> &[u64] {
+    pub fn state(&self, id: StateId, out: &mut Vec<u64>) {
+        let stored = self.stored(id);
+        match &self.packer {
+            Some(p) => p.unpack(stored, out),
+            None => {
+                out.clear();
+                out.extend_from_slice(stored);
+            }
+        }
+    }
+
+    #[inline]
+    fn stored(&self, id: StateId) -> &[u64] {
         let start = id as usize * self.words;
         &self.data[start..start + self.words]
     }
@@ -185,21 +226,39 @@ impl StateRegistry {
 
     /// Registers `state` if it is new. Returns its id and whether it was new.
     pub fn insert(&mut self, state: &[u64]) -> (StateId, bool) {
+        let mut key = std::mem::take(&mut self.scratch);
+        if let Some(p) = &self.packer
+            && p.pack(state, &mut key).is_err()
+        {
+            // Two facts of one variable hold: the variables are no mutex groups for this
+            // task. Store states as they are from now on.
+            self.unpack_all();
+        }
+        if self.packer.is_none() {
+            key.clear();
+            key.extend_from_slice(state);
+        }
+        let found = self.insert_stored(&key);
+        self.scratch = key;
+        found
+    }
+
+    fn insert_stored(&mut self, key: &[u64]) -> (StateId, bool) {
         if (self.len + 1) * 4 > self.table.len() * 3 {
             self.grow();
         }
         let mask = self.table.len() - 1;
-        let mut slot = Self::hash(state) as usize & mask;
+        let mut slot = Self::hash(key) as usize & mask;
         loop {
             let entry = self.table[slot];
             if entry == 0 {
                 let id = self.len as StateId;
-                self.data.extend_from_slice(state);
+                self.data.extend_from_slice(key);
                 self.table[slot] = id + 1;
                 self.len += 1;
                 return (id, true);
             }
-            if self.get(entry - 1) == state {
+            if self.stored(entry - 1) == key {
                 return (entry - 1, false);
             }
             slot = (slot + 1) & mask;
@@ -208,26 +267,52 @@ impl StateRegistry {
 
     /// The id of `state`, if registered.
     pub fn find(&self, state: &[u64]) -> Option<StateId> {
+        let mut key = Vec::new();
+        let key: &[u64] = match &self.packer {
+            Some(p) => {
+                p.pack(state, &mut key).ok()?;
+                &key
+            }
+            None => state,
+        };
         let mask = self.table.len() - 1;
-        let mut slot = Self::hash(state) as usize & mask;
+        let mut slot = Self::hash(key) as usize & mask;
         loop {
             let entry = self.table[slot];
             if entry == 0 {
                 return None;
             }
-            if self.get(entry - 1) == state {
+            if self.stored(entry - 1) == key {
                 return Some(entry - 1);
             }
             slot = (slot + 1) & mask;
         }
     }
 
+    /// Stores every state unpacked and stops packing.
+    fn unpack_all(&mut self) {
+        let Some(p) = self.packer.take() else { return };
+        let mut data = Vec::new();
+        let mut one = Vec::new();
+        for id in 0..self.len {
+            let start = id * self.words;
+            p.unpack(&self.data[start..start + self.words], &mut one);
+            data.extend_from_slice(&one);
+        }
+        self.words = p.fact_words();
+        self.data = data;
+        self.rehash(self.table.len());
+    }
+
     fn grow(&mut self) {
-        let new_len = self.table.len() * 2;
+        self.rehash(self.table.len() * 2);
+    }
+
+    fn rehash(&mut self, new_len: usize) {
         let mut table = vec![0u32; new_len];
         let mask = new_len - 1;
         for id in 0..self.len {
-            let mut slot = Self::hash(self.get(id as StateId)) as usize & mask;
+            let mut slot = Self::hash(self.stored(id as StateId)) as usize & mask;
             while table[slot] != 0 {
                 slot = (slot + 1) & mask;
             }
@@ -255,5 +340,55 @@ mod tests {
         }
         assert_eq!(r.find(&[1, 1]), None);
         assert_eq!(r.len(), 5000);
+    }
+
+    #[test]
+    fn a_packed_registry_gives_back_what_it_was_given() {
+        // 200 facts (4 words): 0..100 and 100..190 are two variables, 190..200 bits.
+        let vars: Vec<Vec<FactId>> = vec![(0..100).collect(), (100..190).collect()];
+        let mut r = StateRegistry::packed(200, &vars);
+        assert_eq!(r.stored_words(), 1); // 7 + 7 + 10 bits
+        let state = |a: Option<u32>, b: Option<u32>, bits: u32| {
+            let mut s = vec![0u64; 4];
+            for f in a
+                .into_iter()
+                .chain(b)
+                .chain((0..10).filter(|k| bits >> k & 1 == 1).map(|k| 190 + k))
+            {
+                set(&mut s, f);
+            }
+            s
+        };
+        let mut out = Vec::new();
+        let mut ids = Vec::new();
+        for (k, (a, b, bits)) in [
+            (None, None, 0),
+            (Some(5), None, 1),
+            (Some(99), Some(189), 1023),
+            (None, Some(100), 512),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let s = state(a, b, bits);
+            assert_eq!(r.insert(&s), (k as StateId, true));
+            ids.push(s);
+        }
+        for (k, s) in ids.iter().enumerate() {
+            r.state(k as StateId, &mut out);
+            assert_eq!(&out, s);
+            assert_eq!(r.insert(s), (k as StateId, false));
+        }
+        // Two facts of one variable: the registry stops packing and loses nothing.
+        let two = state(Some(1), Some(100), 0);
+        let mut both = two.clone();
+        set(&mut both, 2);
+        assert_eq!(r.insert(&both), (4, true));
+        assert_eq!(r.stored_words(), 4);
+        for (k, s) in ids.iter().chain([&both]).enumerate() {
+            r.state(k as StateId, &mut out);
+            assert_eq!(&out, s);
+            assert_eq!(r.find(s), Some(k as StateId));
+        }
     }
 }

@@ -13,6 +13,8 @@ pub type LandmarkId = u32;
 pub enum Ordering {
     /// Reasonable: achieving the later one first would only have it deleted again.
     Reasonable,
+    /// Natural: the earlier one is true at some point before the later one first is.
+    Natural,
     /// Greedy-necessary: the earlier one is true whenever the later one first becomes true.
     GreedyNecessary,
 }

@@ -1,17 +1,20 @@
 //! Finding landmarks by back-chaining from the goal (Richter, Helmert and Westphal 2008;
-//! Fast Downward's `lm_rhw` without the domain-transition-graph part): a landmark's *first
+//! Fast Downward's `lm_rhw`): a landmark's *first
 //! achievers* are the operators that achieve it and could be applied before it first holds
 //! (relaxed reachability with its achievers left out); the preconditions all of them share
 //! are landmarks ordered greedy-necessarily before it, and so are the disjunctions of their
 //! preconditions of one predicate, when every first achiever has one and there are at most
-//! four.
+//! four. The values a landmark's variable must pass on the way to it ([`Dtgs::critical`])
+//! are landmarks ordered naturally before it.
 
 use std::collections::VecDeque;
 
 use rustc_hash::FxHashMap;
 
+use super::dtg::Dtgs;
 use super::graph::{LandmarkGraph, LandmarkId, Ordering};
 use crate::heuristics::relaxed::RelaxedTask;
+use crate::mutex::MutexGroups;
 use crate::search::state::initial_state;
 use crate::task::Task;
 
@@ -41,8 +44,14 @@ pub(crate) struct Rhw<'a> {
 /// Landmarks and their greedy-necessary orderings for `task`, with at most `max_work`
 /// steps of relaxed exploration (a deterministic bound: landmarks left unexpanded when it
 /// is spent are still counted, only not back-chained from).
-pub(crate) fn landmarks<'a>(task: &Task, relaxed: &'a RelaxedTask, max_work: u64) -> Rhw<'a> {
+pub(crate) fn landmarks<'a>(
+    task: &Task,
+    relaxed: &'a RelaxedTask,
+    mutexes: &MutexGroups,
+    max_work: u64,
+) -> Rhw<'a> {
     let mut rhw = Rhw::new(task, relaxed);
+    let mut dtgs = Dtgs::new(task, mutexes.variables());
     let mut queue: VecDeque<LandmarkId> = VecDeque::new();
     let mut goal = relaxed.goal.clone();
     goal.sort_unstable();
@@ -88,6 +97,18 @@ pub(crate) fn landmarks<'a>(task: &Task, relaxed: &'a RelaxedTask, max_work: u64
             rhw.graph.order(pid, id, Ordering::GreedyNecessary);
             if new {
                 queue.push_back(pid);
+            }
+        }
+        // The values its variable must pass.
+        if let [p] = props[..]
+            && (p as usize) < relaxed.n_facts
+        {
+            for w in dtgs.critical(p, &rhw.reached, &mut work) {
+                let (wid, new) = rhw.simple_landmark(w, false);
+                rhw.graph.order(wid, id, Ordering::Natural);
+                if new {
+                    queue.push_back(wid);
+                }
             }
         }
         // Disjunctions of one predicate's preconditions.
