@@ -101,7 +101,7 @@ pub fn lazy_search(
     }
     let mut succ_gen = SuccessorGenerator::new(task);
     let mut registry = match landmarks {
-        Some(lm) => StateRegistry::packed(task.n_facts(), &lm.mutexes().variables()),
+        Some(lm) => StateRegistry::packed(task.n_facts(), lm.variables()),
         None => StateRegistry::new(words_for(task.n_facts())),
     };
     // The last state taken from the registry (successors of one parent come in a row).

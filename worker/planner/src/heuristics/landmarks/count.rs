@@ -7,7 +7,7 @@
 //! landmark ordered reasonably before it is not past. Both depend on the path, so the
 //! search keeps them per state ([`LandmarkCount::initial`], [`LandmarkCount::progress`]).
 
-use super::graph::LandmarkGraph;
+use super::graph::{LandmarkGraph, Ordering};
 use super::{reasonable, rhw};
 use crate::heuristics::relaxed::{CostModel, RelaxedTask};
 use crate::mutex::MutexGroups;
@@ -29,7 +29,9 @@ pub struct LandmarkCount {
     /// For each relaxed proposition (a fact, or a fact's "is false"), the landmarks it is
     /// part of: what an operator achieves when it adds (deletes) the fact.
     of_prop: Vec<Vec<u32>>,
-    mutexes: MutexGroups,
+    /// The variables the mutex groups give (what the landmarks' transition graphs and the
+    /// search's packed states use).
+    variables: Vec<Vec<FactId>>,
 }
 
 impl LandmarkCount {
@@ -37,31 +39,14 @@ impl LandmarkCount {
     pub fn new(task: &Task) -> LandmarkCount {
         let relaxed = RelaxedTask::new(task, CostModel::Unit);
         let mutexes = MutexGroups::find(task);
-        let mut found = rhw::landmarks(task, &relaxed, &mutexes, MAX_GENERATION_WORK);
+        let variables = mutexes.variables();
+        let mut found = rhw::landmarks(task, &relaxed, &variables, MAX_GENERATION_WORK);
         let achievers = std::mem::take(&mut found.achievers);
         let mut graph = found.into_graph();
         reasonable::add_reasonable_orders(task, &relaxed, &achievers, &mutexes, &mut graph);
         graph.break_cycles();
-        let gn_children = graph
-            .children
-            .iter()
-            .map(|cs| {
-                cs.iter()
-                    .filter(|c| c.1 == super::graph::Ordering::GreedyNecessary)
-                    .map(|c| c.0)
-                    .collect()
-            })
-            .collect();
-        let reasonable_parents = graph
-            .parents
-            .iter()
-            .map(|ps| {
-                ps.iter()
-                    .filter(|p| p.1 == super::graph::Ordering::Reasonable)
-                    .map(|p| p.0)
-                    .collect()
-            })
-            .collect();
+        let gn_children = LandmarkGraph::of_kind(&graph.children, Ordering::GreedyNecessary);
+        let reasonable_parents = LandmarkGraph::of_kind(&graph.parents, Ordering::Reasonable);
         let words = graph.len().div_ceil(64).max(1);
         let mut of_prop = vec![Vec::new(); relaxed.n_props];
         for (id, l) in graph.nodes.iter().enumerate() {
@@ -69,12 +54,12 @@ impl LandmarkCount {
                 of_prop[p as usize].push(id as u32);
             }
         }
-        LandmarkCount { relaxed, graph, words, gn_children, reasonable_parents, of_prop, mutexes }
+        LandmarkCount { relaxed, graph, words, gn_children, reasonable_parents, of_prop, variables }
     }
 
-    /// The mutex groups the landmarks were found with.
-    pub fn mutexes(&self) -> &MutexGroups {
-        &self.mutexes
+    /// The variables of the mutex groups the landmarks were found with.
+    pub fn variables(&self) -> &[Vec<FactId>] {
+        &self.variables
     }
 
     /// The landmark graph.

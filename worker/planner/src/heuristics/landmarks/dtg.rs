@@ -30,13 +30,11 @@ pub(crate) struct Dtgs {
 
 impl Dtgs {
     /// The graphs of `variables` (disjoint sets of mutex facts) in `task`.
-    pub(crate) fn new(task: &Task, variables: Vec<Vec<FactId>>) -> Dtgs {
+    pub(crate) fn new(task: &Task, variables: &[Vec<FactId>]) -> Dtgs {
         let mut value_of = vec![None; task.n_facts()];
         let mut vars: Vec<Variable> = Vec::new();
-        for facts in variables {
-            if facts.len() > MAX_VALUES {
-                continue;
-            }
+        for facts in variables.iter().filter(|f| f.len() <= MAX_VALUES) {
+            let facts = facts.clone();
             let v = vars.len() as u32;
             for (i, &f) in facts.iter().enumerate() {
                 value_of[f as usize] = Some((v, i as u32));
@@ -173,7 +171,7 @@ mod tests {
 
     fn critical(task: &Task, goal: &str) -> Vec<String> {
         let f = |n: &str| task.facts.iter().position(|x| x == n).unwrap() as FactId;
-        let mut dtgs = Dtgs::new(task, MutexGroups::find(task).variables());
+        let mut dtgs = Dtgs::new(task, &MutexGroups::find(task).variables());
         // Everything but the goal is reached before it.
         let mut reached = vec![true; task.n_facts()];
         reached[f(goal) as usize] = false;

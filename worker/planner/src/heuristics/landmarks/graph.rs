@@ -83,6 +83,12 @@ impl LandmarkGraph {
         self.parents[to as usize].retain(|e| e.0 != from);
     }
 
+    /// For each landmark, the landmarks at the other end of its `kind` orderings in `lists`
+    /// (its [`LandmarkGraph::parents`] or [`LandmarkGraph::children`]).
+    pub(crate) fn of_kind(lists: &[Vec<(LandmarkId, Ordering)>], kind: Ordering) -> Vec<Vec<u32>> {
+        lists.iter().map(|l| l.iter().filter(|e| e.1 == kind).map(|e| e.0).collect()).collect()
+    }
+
     /// Number of orderings.
     pub fn n_orderings(&self) -> usize {
         self.children.iter().map(Vec::len).sum()

@@ -14,9 +14,9 @@ use rustc_hash::FxHashMap;
 use super::dtg::Dtgs;
 use super::graph::{LandmarkGraph, LandmarkId, Ordering};
 use crate::heuristics::relaxed::RelaxedTask;
-use crate::mutex::MutexGroups;
+
 use crate::search::state::initial_state;
-use crate::task::Task;
+use crate::task::{FactId, Task};
 
 /// The most propositions in a disjunctive landmark.
 const MAX_DISJUNCTION: usize = 4;
@@ -47,11 +47,11 @@ pub(crate) struct Rhw<'a> {
 pub(crate) fn landmarks<'a>(
     task: &Task,
     relaxed: &'a RelaxedTask,
-    mutexes: &MutexGroups,
+    variables: &[Vec<FactId>],
     max_work: u64,
 ) -> Rhw<'a> {
     let mut rhw = Rhw::new(task, relaxed);
-    let mut dtgs = Dtgs::new(task, mutexes.variables());
+    let mut dtgs = Dtgs::new(task, variables);
     let mut queue: VecDeque<LandmarkId> = VecDeque::new();
     let mut goal = relaxed.goal.clone();
     goal.sort_unstable();
