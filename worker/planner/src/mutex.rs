@@ -224,8 +224,9 @@ impl Invariant {
 enum Failure {
     /// The operator can add two atoms of one instance: no refinement helps.
     TooHeavy,
-    /// The operator adds `atom` without deleting an atom of its instance that holds.
-    Unbalanced { op: OpId, atom: FactId },
+    /// The operator adds `atom`, in its `effect` (0 the unconditional one, `i + 1` the
+    /// `i`-th conditional one), without deleting an atom of its instance that holds.
+    Unbalanced { op: OpId, atom: FactId, effect: usize },
 }
 
 /// The invariants proven on `task`'s operators, from at most `max_candidates` candidates
@@ -255,8 +256,8 @@ fn synthesize(task: &Task, atoms: &Atoms, max_candidates: usize, max_work: u64) 
         match check(task, atoms, &inv, &mut work) {
             Ok(()) => proven.push(inv),
             Err(Failure::TooHeavy) => {}
-            Err(Failure::Unbalanced { op, atom }) => {
-                for refined in refinements(task, atoms, &inv, op, atom) {
+            Err(Failure::Unbalanced { op, atom, effect }) => {
+                for refined in refinements(task, atoms, &inv, op, atom, effect) {
                     if seen.len() >= max_candidates {
                         break;
                     }
@@ -317,7 +318,7 @@ fn check_operator(task: &Task, atoms: &Atoms, inv: &Invariant, o: OpId) -> Resul
             let balanced = deletes(&op.del, &|d| op.pre_pos.contains(&d))
                 || (e > 0 && deletes(dels, &|d| op.pre_pos.contains(&d) || cond.contains(&d)));
             if !balanced {
-                return Err(Failure::Unbalanced { op: o, atom: a });
+                return Err(Failure::Unbalanced { op: o, atom: a, effect: e });
             }
             raised.push((key, a));
         }
@@ -326,17 +327,22 @@ fn check_operator(task: &Task, atoms: &Atoms, inv: &Invariant, o: OpId) -> Resul
 }
 
 /// Candidates that add to `inv` a part for a predicate that `op` deletes, so that the
-/// deleted atom is in the instance of the unbalanced `atom`.
+/// deleted atom is in the instance of the unbalanced `atom`. Only the deletes that could
+/// balance `atom` (see [`check_operator`]) are used: the unconditional ones and those of
+/// `atom`'s own `effect`. A part from another conditional effect leaves `atom` unbalanced,
+/// and ground operators repeat such deletes by the hundred (rubiks-cube).
 fn refinements(
     task: &Task,
     atoms: &Atoms,
     inv: &Invariant,
     op: OpId,
     atom: FactId,
+    effect: usize,
 ) -> Vec<Invariant> {
     let Some(key) = inv.key(atoms, atom) else { return Vec::new() };
     let op = &task.ops[op as usize];
-    let dels = op.del.iter().chain(op.cond.iter().flat_map(|c| c.del.iter()));
+    let own = effect.checked_sub(1).and_then(|i| op.cond.get(i)).map_or(&[][..], |c| &c.del[..]);
+    let dels = op.del.iter().chain(own.iter());
     let mut out = Vec::new();
     for &d in dels {
         let Some(&p) = atoms.pred.get(d as usize) else { continue };

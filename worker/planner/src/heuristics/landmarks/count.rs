@@ -156,12 +156,22 @@ impl LandmarkCount {
                 c.cond_pos.iter().all(|&f| holds(state, f))
                     && c.cond_neg.iter().all(|&f| !holds(state, f))
             };
-            let hit = op.add.iter().any(|&f| !holds(state, f) && achieves(f, false))
-                || op.del.iter().any(|&f| holds(state, f) && achieves(f, true))
+            // As Fast Downward's `operator_is_preferred`, an effect counts whether or not
+            // its fact already holds (a true landmark is future while it must be made true
+            // again), unless the precondition implies it, which its translator drops.
+            let hit = op.add.iter().any(|&f| !op.pre_pos.contains(&f) && achieves(f, false))
+                || op.del.iter().any(|&f| !op.pre_neg.contains(&f) && achieves(f, true))
                 || op.cond.iter().any(|c| {
                     fires(c)
-                        && (c.add.iter().any(|&f| !holds(state, f) && achieves(f, false))
-                            || c.del.iter().any(|&f| holds(state, f) && achieves(f, true)))
+                        && (c.add.iter().any(|&f| {
+                            !op.pre_pos.contains(&f)
+                                && !c.cond_pos.contains(&f)
+                                && achieves(f, false)
+                        }) || c.del.iter().any(|&f| {
+                            !op.pre_neg.contains(&f)
+                                && !c.cond_neg.contains(&f)
+                                && achieves(f, true)
+                        }))
                 });
             if hit {
                 out.push(o);
