@@ -3,10 +3,14 @@
 //! their parent's estimate and are evaluated only when taken out; a regular and a
 //! preferred-only list alternate, and the preferred list gets 1000 extra turns whenever the
 //! best estimate improves. With the landmark count beside FF (lama-first), each has its
-//! regular and preferred-only list, four in all, either's progress boosts both preferred
-//! lists, and an operator is preferred when either heuristic prefers it (FF: on its relaxed
-//! plan; the landmark count: it achieves a future landmark). Greedy (key h) or weighted A* (key g + w·h, reopening states
-//! reached more cheaply), with an optional cost bound.
+//! regular and preferred-only list, four in all, and either's progress boosts both
+//! preferred lists. An operator is preferred when either heuristic prefers it (FF: on its
+//! relaxed plan; the landmark count: it achieves a future landmark), as in LAMA as
+//! published (Richter and Westphal 2010). That is where we part from Fast Downward's
+//! lama-first, whose landmark count has `pref=false` so that only FF's are preferred:
+//! with the landmark count's too, parking and ricochet-robots are solved and thoughtful
+//! p13 is not (see issue 14's notes). Greedy (key h) or weighted A* (key g + w·h,
+//! reopening states reached more cheaply), with an optional cost bound.
 
 use super::open_list::Alternation;
 use super::state::{StateRegistry, initial_state, is_goal, successor, words_for};
@@ -40,8 +44,8 @@ pub struct LazyConfig {
 }
 
 /// Lazy greedy best-first search on `task` as lama-first: FF and the landmark count
-/// (unit costs), alternating, with both heuristics' preferred operators, and states
-/// stored packed by the mutex groups' variables.
+/// (unit costs), alternating, with both heuristics' preferred operators (lama-first: FF's
+/// alone), and states stored packed by the mutex groups' variables.
 pub fn lazy_greedy(task: &Task, budget: Budget, control: &mut dyn Control) -> SearchResult {
     let mut ff = FfHeuristic::new(task, CostModel::Unit);
     let lm = LandmarkCount::new(task);
@@ -148,8 +152,8 @@ pub fn lazy_search(
         stats.expanded += 1;
         succ_gen.applicable(task, &state, &mut applicable);
         if let Some(l) = lms.as_mut() {
-            // The landmark count's preferred operators join FF's (lama-first prefers
-            // the operators either heuristic prefers).
+            // The landmark count's preferred operators join FF's (lama-first has FF's
+            // alone; see the module's comment).
             let w = l.lm.words();
             let at = expand_id as usize * w;
             let status = &l.status[at..at + w];
