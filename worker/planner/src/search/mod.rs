@@ -166,7 +166,7 @@ pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control
         *ops = match mode {
             Mode::Satisficing => {
                 // Effort in proportion to what the first plan took, within fixed bounds.
-                let per_phase = (result.stats.evaluated * 8)
+                let per_phase = (result.stats.evaluated * IMPROVE_EVALUATIONS_PER_FIRST)
                     .clamp(IMPROVE_MIN_EVALUATIONS, IMPROVE_MAX_EVALUATIONS);
                 improve::improve(task, first, per_phase, budget, control)
             }
@@ -186,9 +186,14 @@ pub fn search(task: &Task, mode: Mode, budget: Budget, control: &mut dyn Control
     result
 }
 
-/// Heuristic evaluations per plan-improvement phase: at least, at most.
+/// Heuristic evaluations per plan-improvement phase: this many per evaluation the first
+/// plan took, at least, at most. Measured on `instances.tsv` (default mode): 20 and 8,000
+/// find driverlog p09's optimal 22 steps where 8 and 2,000 stopped at 34 (its weight-2
+/// phase needs 5,771), and blocks 10-0's 34 where they gave 36, all others equal, for a
+/// median search time of 0.022 s instead of 0.013 s (depot p03, the slowest, 0.46 s).
+const IMPROVE_EVALUATIONS_PER_FIRST: u64 = 20;
 const IMPROVE_MIN_EVALUATIONS: u64 = 500;
-const IMPROVE_MAX_EVALUATIONS: u64 = 2_000;
+const IMPROVE_MAX_EVALUATIONS: u64 = 8_000;
 
 /// How often (in expansions) the control and the memory budget are consulted.
 pub(crate) const CHECK_EVERY: u64 = 256;
