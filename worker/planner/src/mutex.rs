@@ -545,4 +545,36 @@ mod tests {
         assert!(groups.contains(&"(box a) (box b) (box c)".to_string()), "{groups:?}");
         assert!(groups.contains(&"(robot a) (robot b) (robot c)".to_string()), "{groups:?}");
     }
+
+    #[test]
+    fn a_candidate_is_refined_by_the_deletes_of_the_unbalanced_atoms_own_effect() {
+        // Picking up and putting down are conditional: (holding ?b) is balanced only by the
+        // (not (free)) of its own effect in grab, and (free) only by the (not (holding ?b))
+        // of its own in put, so each candidate is refined from a conditional effect's
+        // deletes; grab's other effect's, (not (lamp)), balances nothing.
+        let domain = "(define (domain grab) (:requirements :adl :typing)
+          (:types place ball)
+          (:predicates (robot ?r - place) (at ?b - ball ?r - place) (free) (holding ?b - ball)
+                       (lamp))
+          (:action move :parameters (?from ?to - place) :precondition (robot ?from)
+            :effect (and (robot ?to) (not (robot ?from))))
+          (:action grab :parameters (?b - ball ?r - place) :precondition (robot ?r)
+            :effect (and (when (and (at ?b ?r) (free)) (and (holding ?b) (not (at ?b ?r)) (not (free))))
+                         (when (lamp) (not (lamp)))))
+          (:action put :parameters (?b - ball ?r - place) :precondition (robot ?r)
+            :effect (when (holding ?b) (and (at ?b ?r) (free) (not (holding ?b))))))";
+        let t = task(
+            domain,
+            "(define (problem p) (:domain grab) (:objects a b - place ball1 ball2 - ball)
+              (:init (robot a) (at ball1 a) (at ball2 b) (free) (lamp))
+              (:goal (and (at ball1 b) (at ball2 a))))",
+        );
+        let m = MutexGroups::find(&t);
+        let groups = named(&t, &m);
+        assert!(
+            groups.contains(&"(free) (holding ball1) (holding ball2)".to_string()),
+            "{groups:?}"
+        );
+        assert!(groups.iter().all(|g| !g.contains("(lamp)") || g == "(lamp)"), "{groups:?}");
+    }
 }
