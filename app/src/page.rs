@@ -132,6 +132,9 @@ pub(crate) struct State {
     pub(crate) versions: RwSignal<Vec<PddlVersion>>,
     /// The predicate table of the last cross-validated version.
     predicates: RwSignal<Vec<StepChecks>>,
+    /// A redraw of what the live events changed is scheduled: `Some(true)` with the
+    /// predicate table.
+    refresh_due: StoredValue<Option<bool>>,
     /// The version the PDDL view shows (`None`: the latest).
     pub(crate) shown_version: RwSignal<Option<u64>>,
     /// The stage opened in the stage list.
@@ -164,6 +167,9 @@ fn demo_bytes(source: &RunSource) -> usize {
         RunSource::Files { files } => files.iter().map(|f| f.bytes.len()).sum(),
     }
 }
+
+/// How often, at most, the stage list and the predicate table follow a live run's events.
+const REFRESH_EVERY: Duration = Duration::from_millis(200);
 
 /// How a frame count starts (counts replace each other in the notes).
 const RENDERING: &str = "Rendering frames: ";
@@ -222,6 +228,7 @@ impl State {
             events: StoredValue::new(Vec::new()),
             versions: RwSignal::new(Vec::new()),
             predicates: RwSignal::new(Vec::new()),
+            refresh_due: StoredValue::new(None),
             shown_version: RwSignal::new(None),
             open_stage: RwSignal::new(None),
             record: StoredValue::new(None),
@@ -261,6 +268,7 @@ impl State {
 
     fn end_run(self, problem: Option<Problem>) {
         self.active.set(None);
+        self.refresh_now();
         self.run.update(|r| {
             if let Some(r) = r {
                 r.stop();
@@ -351,7 +359,8 @@ impl State {
                 });
             }
             FromWorker::Event { run, event } if self.mine(run) => {
-                self.run.update(|r| {
+                // Applied now, drawn with the next refresh (or the run's end).
+                self.run.update_untracked(|r| {
                     if let Some(r) = r {
                         r.apply(&event);
                     }
@@ -361,9 +370,9 @@ impl State {
                 if matches!(kind.as_str(), "version" | "planner" | "syntax") {
                     self.versions.set(self.events.with_value(|e| versions::versions(e)));
                 }
-                if matches!(kind.as_str(), "asked" | "verdict" | "executed" | "unusable_reply") {
-                    self.predicates.set(self.events.with_value(|e| predicates::table(e)));
-                }
+                let table =
+                    matches!(kind.as_str(), "asked" | "verdict" | "executed" | "unusable_reply");
+                self.refresh_soon(table);
             }
             FromWorker::Finished { run, record } if self.mine(run) => {
                 self.show_finished(record);
@@ -438,6 +447,7 @@ impl State {
         self.events.set_value(Vec::new());
         self.versions.set(Vec::new());
         self.predicates.set(Vec::new());
+        self.refresh_due.set_value(None);
         self.shown_version.set(None);
         self.open_stage.set(None);
         self.record.set_value(None);
@@ -445,6 +455,32 @@ impl State {
         self.read_only.set(None);
         self.viewer.clear();
         self.tracks_for.set_value(None);
+    }
+
+    /// Draws what the live events changed within [`REFRESH_EVERY`], once for all the events
+    /// that arrive meanwhile: the stage list (the run's view, already updated untracked) and,
+    /// if `table`, the predicate table, rebuilt from the events. Each redraw builds the whole
+    /// list or table again, and a run's questions and verdicts come faster than that: drawn
+    /// on each of cooking prep II's 140 events, the page fell a second behind the worker.
+    /// A redraw shows things as they are when it runs; the run's end draws them at once
+    /// ([`State::end_run`]) and a cleared run cancels it.
+    fn refresh_soon(self, table: bool) {
+        let due = self.refresh_due.get_value();
+        self.refresh_due.set_value(Some(due.unwrap_or(false) || table));
+        if due.is_some() {
+            return;
+        }
+        set_timeout(move || self.refresh_now(), REFRESH_EVERY);
+    }
+
+    /// Draws what [`State::refresh_soon`] scheduled, if it still is.
+    fn refresh_now(self) {
+        let Some(table) = self.refresh_due.get_value() else { return };
+        self.refresh_due.set_value(None);
+        self.run.notify();
+        if table {
+            self.predicates.set(self.events.with_value(|e| predicates::table(e)));
+        }
     }
 
     /// Shows a finished run's record: its files, downloads and versions.
@@ -464,6 +500,12 @@ impl State {
         if let Some(events) = record["events"].as_array() {
             self.versions.set(versions::versions(events));
             self.predicates.set(predicates::table(events));
+            // The record's table is the final one (the stage list is drawn by `end_run`).
+            self.refresh_due.update_value(|due| {
+                if let Some(table) = due {
+                    *table = false;
+                }
+            });
             self.events.set_value(events.clone());
         }
         self.finished.set(Some(Finished { result, downloads }));
