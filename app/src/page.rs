@@ -268,7 +268,10 @@ impl State {
 
     fn end_run(self, problem: Option<Problem>) {
         self.active.set(None);
-        self.refresh_now();
+        // The update below draws the stage list with every event; a due table is drawn now.
+        if self.take_refresh() == Some(true) {
+            self.rebuild_table();
+        }
         self.run.update(|r| {
             if let Some(r) = r {
                 r.stop();
@@ -470,17 +473,29 @@ impl State {
         if due.is_some() {
             return;
         }
-        set_timeout(move || self.refresh_now(), REFRESH_EVERY);
+        set_timeout(
+            move || {
+                if let Some(table) = self.take_refresh() {
+                    self.run.notify();
+                    if table {
+                        self.rebuild_table();
+                    }
+                }
+            },
+            REFRESH_EVERY,
+        );
     }
 
-    /// Draws what [`State::refresh_soon`] scheduled, if it still is.
-    fn refresh_now(self) {
-        let Some(table) = self.refresh_due.get_value() else { return };
+    /// The redraw [`State::refresh_soon`] scheduled, if it still is (it no longer is).
+    fn take_refresh(self) -> Option<bool> {
+        let due = self.refresh_due.get_value();
         self.refresh_due.set_value(None);
-        self.run.notify();
-        if table {
-            self.predicates.set(self.events.with_value(|e| predicates::table(e)));
-        }
+        due
+    }
+
+    /// The predicate table, rebuilt from the events.
+    fn rebuild_table(self) {
+        self.predicates.set(self.events.with_value(|e| predicates::table(e)));
     }
 
     /// Shows a finished run's record: its files, downloads and versions.
