@@ -62,6 +62,23 @@ test('offline PDDL-ART run on check-oil shows every stage, the final PDDL and a 
   await page.close();
 });
 
+test('a live run draws its stages as they pass, before the run ends', async () => {
+  // The page redraws the stage list at most every 200 ms during a run (and at once at its
+  // end): a stage shown passed while no plan is shown yet is a live redraw.
+  const { page, problems } = await openApp();
+  await choose(page, { task: 'cooking-prep-2', seed: 0, provider: 'builtin', method: 'pddl-art' });
+  await page.click('#start');
+  await page.waitForFunction(
+    () => !document.querySelector('#plan')
+      && document.querySelector('li[data-stage="syntax"]')?.dataset.state === 'passed',
+    null,
+    { timeout: 60000, polling: 20 },
+  );
+  await page.locator('#plan').waitFor({ timeout: 90000 });
+  assert.deepEqual(problems, []);
+  await page.close();
+});
+
 test('a simulated-mistakes run (oil-cap, seed 1: a syntax slip) shows a correction and still ends with a plan', async () => {
   const { page, problems } = await openApp();
   await choose(page, { task: 'oil-cap', seed: 1, provider: 'builtin-mistakes', method: 'pddl-art' });
